@@ -1,0 +1,1 @@
+"""The belt's first-principles multibody model: derivation, simulation, linearization."""

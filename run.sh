@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# ./run.sh [flyingbelt args...]  – create .venv from environment.txt if missing, then run the CLI.
+# ./run.sh --test                – the whole test suite (ruff, pytest, every notebook through nbval).
+set -euo pipefail
+cd "$(dirname "$0")"
+PY=${PYTHON:-python3.11}
+command -v "$PY" >/dev/null || PY=python3
+stamp=.venv/.installed
+if [ ! -f "$stamp" ] || [ environment.txt -nt "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
+  echo "setting up .venv from environment.txt (first run only) ..." >&2
+  [ -x .venv/bin/python ] || "$PY" -m venv .venv
+  .venv/bin/python -m pip install -q --disable-pip-version-check -r environment.txt
+  .venv/bin/python -m pip install -q --disable-pip-version-check --no-deps --no-build-isolation -e .
+  touch "$stamp"
+fi
+export MPLBACKEND=${MPLBACKEND:-Agg}
+if [ "${1:-}" = "--test" ]; then
+  shift
+  .venv/bin/ruff check .
+  exec .venv/bin/python -m pytest -n 2 --dist loadfile --nbval-lax -p no:cacheprovider "$@"
+fi
+exec .venv/bin/flyingbelt "$@"
