@@ -1,0 +1,123 @@
+"""The nonlinear simulation: constraints, energy, statics, impulses, and the linear limit."""
+
+import warnings
+
+import numpy as np
+import pytest
+
+from flyingbelt.model.motion import CallableMotion, hold, ramp, sampled
+from flyingbelt.model.numeric import Damping
+from flyingbelt.model.simulate import SlackCableWarning, simulate
+from flyingbelt.units import DEG
+
+
+@pytest.fixture(scope="module")
+def cv_move(paper):
+    """The paper's scenario: 180° at 60°/s, undamped, 60 s, rtol 1e-9."""
+    return simulate(paper, ramp(0.0, np.pi, 60 * DEG), 60.0)
+
+
+def test_cable_lengths_hold(cv_move):
+    assert np.max(np.abs(cv_move.cable_residual_m)) <= 1e-9
+
+
+def test_energy_is_conserved_after_the_move(cv_move):
+    after = cv_move.t >= 3.0
+    e = cv_move.energy_J[after]
+    assert e[0] > 1e-4  # the move did leave the belt swinging
+    assert np.ptp(e) / e[0] <= 1e-8
+
+
+def test_energy_changes_during_the_move(cv_move):
+    during = (cv_move.t > 0.05) & (cv_move.t < 2.95)
+    assert np.ptp(cv_move.energy_J[during]) > 1e-3 * cv_move.energy_J[-1]
+
+
+def test_belt_follows_and_oscillates(cv_move):
+    end = cv_move.t >= 3.0
+    # about α = π, the belt oscillates (no damping) but its mean follows the rotor
+    assert abs(np.mean(cv_move.epsilon2[end]) - np.pi) < 2 * DEG
+    assert np.ptp(cv_move.torsion_error[end]) > 10 * DEG
+
+
+def test_tensions_at_rest_carry_the_weight(paper):
+    r = simulate(paper, hold(0.3), 2.0)
+    # static: the vertical components of the three tensions carry m g; nothing moves
+    np.testing.assert_allclose(r.epsilon2, r.epsilon2[0], atol=1e-10)
+    T = r.tensions_N[:, 0]
+    assert np.all(T > 0)
+    # each cable's vertical share: T_k · h_k / l_k with h_k from the equilibrium geometry
+    from flyingbelt.model.linear import equilibrium
+    eq = equilibrium(paper)
+    np.testing.assert_allclose(T, eq.tensions_N, rtol=1e-9)
+    assert np.sum(T) * paper.drop_m / 1.5 == pytest.approx(paper.m2_kg * 9.81, rel=1e-3)
+
+
+def test_impulse_at_velocity_jump_conserves_cables(paper):
+    # a velocity step at t = 0.5 s: the projection keeps ċ = 0, so no drift follows it
+    m = CallableMotion(lambda t: 0.5 * max(t - 0.5, 0.0), lambda t: 0.5 * (t >= 0.5),
+                       lambda t: 0.0, jumps=(0.5,))
+    r = simulate(paper, m, 3.0)
+    assert np.max(np.abs(r.cable_residual_m)) < 1e-10
+    assert np.ptp(r.torsion_error[r.t > 0.6]) > 0.1 * DEG
+
+
+@pytest.mark.parametrize("kappa_deg", [0.0, 40.0])
+def test_small_moves_agree_with_linear_model(paper, kappa_deg):
+    from flyingbelt.model.linear import linearize
+
+    belt = paper.replace(kappa_rad=kappa_deg * DEG)
+    lin = linearize(belt)
+    a = 0.2 * DEG
+    r = simulate(belt, ramp(0.0, a, a / 3.0), 20.0)
+    y = lin.step(r.t, r.alpha[0])
+    for name, nl in (("epsilon2", r.epsilon2 - lin.eq.epsilon2),
+                     ("torsion_error", r.torsion_error - (0 - lin.eq.epsilon2))):
+        err = np.max(np.abs(nl - y[name])) / np.max(np.abs(y[name]))
+        assert err <= 1e-4, name
+
+
+def test_nutation_is_second_order_for_a_mirror_symmetric_belt(paper, paper_linear):
+    # κ = 0: α is odd under the mirror y → −y, the tilt magnitude even: the linear gain from α
+    # to ϑ2 vanishes and the nutation grows as the move squared (the paper's "centrifugal" cause)
+    assert np.max(np.abs(paper_linear.frf(np.linspace(1, 5, 50), "theta2"))) < 1e-9
+    peaks = []
+    for a in (0.4 * DEG, 0.2 * DEG):
+        r = simulate(paper, ramp(0.0, a, a / 3.0), 10.0, rtol=1e-11, atol=1e-14)
+        peaks.append(np.ptp(r.nutation_error))
+    assert peaks[0] / peaks[1] == pytest.approx(4.0, rel=0.1)
+
+
+def test_damping_makes_energy_decay(paper):
+    r = simulate(paper, ramp(0.0, np.pi / 2, 60 * DEG), 30.0,
+                 damping=Damping.modal(paper, 0.02))
+    e = r.energy_J
+    assert e[-1] < 0.2 * e[int(2 / 0.01)]
+    # ξ ≈ 0.02 on both the ~2.6 and ~3.7 rad/s modes: over ~27 s the energy drops ~e^(−2ξω t)
+    assert e[-1] > 1e-4 * e[int(2 / 0.01)]
+
+
+def test_slack_cable_warns_with_time_and_cable(paper):
+    from flyingbelt.model.linear import equilibrium
+
+    # a hard sideways kick (5 m/s): the belt flies up and a cable goes slack
+    x0 = np.concatenate([equilibrium(paper).q, [0, 5.0, 0, 0, 0, 0]])
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        simulate(paper, hold(), 1.0, x0=x0, rtol=1e-8, atol=1e-11)
+        quiet = len(w)
+        simulate(paper, hold(), 1.0)
+    msgs = [str(x.message) for x in w if issubclass(x.category, SlackCableWarning)]
+    assert quiet == len(w) >= 1  # the belt at rest raised nothing
+    assert "slack at t =" in msgs[0] and msgs[0].split()[1] in "ABC"
+
+
+def test_bad_inputs(paper):
+    with pytest.raises(ValueError, match="t_end_s"):
+        simulate(paper, hold(), -1.0)
+    with pytest.raises(ValueError, match="finite"):
+        sampled([0, 1, 2], [0, float("nan"), 1])
+    with pytest.raises(ValueError, match="increasing"):
+        sampled([0, 2, 1], [0, 1, 1])
+    with pytest.raises(ValueError, match="rate"):
+        ramp(0, 1, 0)
