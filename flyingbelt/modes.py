@@ -6,6 +6,7 @@ optional uncertainty band of ``omega`` [rad/s]. A ``ModalSet`` is an ordered set
 
 from __future__ import annotations
 
+import itertools
 import math
 import tomllib
 from collections.abc import Iterable, Iterator
@@ -69,7 +70,7 @@ class ModalSet:
         modes = tuple(sorted(self.modes, key=lambda m: m.omega))
         if not modes:
             raise ValueError("a ModalSet needs at least one mode")
-        for a, b in zip(modes, modes[1:], strict=False):
+        for a, b in itertools.pairwise(modes):
             if abs(a.omega - b.omega) <= 1e-9 * b.omega and abs(a.xi - b.xi) <= 1e-12:
                 raise ValueError(f"duplicate modes: omega = {a.omega} rad/s, xi = {a.xi} twice")
         object.__setattr__(self, "modes", modes)

@@ -111,7 +111,8 @@ class BeltParams:
             flat.update(table)
         cables = flat["cable_lengths_m"]
         if not (isinstance(cables, list) and len(cables) == 3):
-            raise ValueError(f"{source}: cable_lengths_m must be a list of 3 lengths, got {cables!r}")
+            raise ValueError(
+                f"{source}: cable_lengths_m must be a list of 3 lengths, got {cables!r}")
         inertia = flat["J2_kgm2"]
         if not (isinstance(inertia, list) and len(inertia) == 3):
             raise ValueError(f"{source}: J2_kgm2 must be a list of 3 inertias, got {inertia!r}")

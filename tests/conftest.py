@@ -6,7 +6,7 @@ import pytest
 os.environ.setdefault("FLYINGBELT_QUICK", "1")
 os.environ.setdefault("MPLBACKEND", "Agg")
 
-from flyingbelt import load_belt  # noqa: E402
+from flyingbelt import load_belt
 
 
 @pytest.fixture(scope="session")

@@ -48,7 +48,7 @@ def test_toml_errors_name_the_key(tmp_path):
     f.write_text("this is = = not toml")
     with pytest.raises(ValueError, match="not valid TOML"):
         load_belt(f)
-    with pytest.raises(FileNotFoundError, match="nope.toml"):
+    with pytest.raises(FileNotFoundError, match=r"nope\.toml"):
         load_belt(tmp_path / "nope.toml")
 
 

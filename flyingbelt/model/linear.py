@@ -20,8 +20,8 @@ import control
 import numpy as np
 import scipy.linalg as sla
 
-from flyingbelt.modes import ModalSet, Mode
 from flyingbelt.model.numeric import Damping, Model
+from flyingbelt.modes import ModalSet, Mode
 from flyingbelt.params import BeltParams
 
 OUTPUTS = ("epsilon2", "theta2", "torsion_error")
@@ -50,7 +50,6 @@ class Equilibrium:
 def equilibrium(params: BeltParams, tol: float = 1e-14, max_iter: int = 50) -> Equilibrium:
     """Newton's method on C_qᵀλ = f^E, c(q) = 0, from the belt hanging level below the rotor."""
     model = Model(params)
-    length = float(np.mean(params.cable_lengths_m))
     q = np.array([0.0, 0.0, -params.drop_m, params.kappa_rad, 0.0, 0.0])
     lam = np.full(3, params.m2_kg * params.g_m_s2 / (3 * params.drop_m))
     a = np.zeros(3)

@@ -8,6 +8,7 @@ onto the new velocity constraint before it goes on.
 
 from __future__ import annotations
 
+import itertools
 import warnings
 from dataclasses import dataclass
 
@@ -57,7 +58,7 @@ class SimResult:
 
 def _segments(jumps, t0: float, t1: float) -> list[tuple[float, float]]:
     cuts = [t0, *sorted(j for j in jumps if t0 < j < t1), t1]
-    return list(zip(cuts[:-1], cuts[1:], strict=True))
+    return list(itertools.pairwise(cuts))
 
 
 def simulate(params: BeltParams, motion, t_end_s: float, *, dt_out_s: float = 0.01,
@@ -80,7 +81,7 @@ def simulate(params: BeltParams, motion, t_end_s: float, *, dt_out_s: float = 0.
     if not np.all(np.isfinite(x)) or x.shape != (12,):
         raise ValueError("x0 must be 12 finite numbers [q, q̇]")
     x = model.project_velocity(x, a0)
-    n_out = int(round(t_end_s / dt_out_s)) + 1
+    n_out = round(t_end_s / dt_out_s) + 1
     t_out = np.linspace(0.0, t_end_s, n_out)
     xs = np.empty((n_out, 12))
     nfev = 0
