@@ -36,8 +36,76 @@ def cmd_modes(args) -> int:
     return 0
 
 
+ORDERS = {"zv": 0, "zvd": 1, "zvdd": 2}
+
+
+def _design_modes(args):
+    from flyingbelt.modes import ModalSet
+
+    if args.modes:
+        modes = ModalSet.load(args.modes)
+        return modes.with_order(ORDERS[args.order]) if args.order else modes
+    if not args.omega:
+        raise ValueError("give --omega (rad/s) or --modes FILE")
+    xi = args.xi if args.xi is not None else [0.0]
+    if len(xi) == 1:
+        xi = xi * len(args.omega)
+    if len(xi) != len(args.omega):
+        raise ValueError(f"got {len(args.omega)} --omega values but {len(xi)} --xi values")
+    return ModalSet.from_arrays(args.omega, xi, order=ORDERS[args.order or "zvd"])
+
+
+def cmd_design(args) -> int:
+    from flyingbelt.shaping import design, design_time_optimal
+    from flyingbelt.shaping.coeffs import save_xml
+
+    modes = _design_modes(args)
+    if args.time_optimal:
+        shaper = design_time_optimal(modes, args.ts)
+    else:
+        shaper = design(modes, args.ts, args.sf)
+    if args.output:
+        save_xml(shaper, args.output)
+    residual = shaper.residual_at_modes()
+    if args.json:
+        print(json.dumps({"n_min": shaper.n_min, "n": shaper.n, "ts_s": shaper.ts_s,
+                          "s_f": shaper.s_f, "duration_s": shaper.duration_s,
+                          "h2_norm_sq": shaper.h2_norm_sq,
+                          "residual": dict(zip([m.name for m in modes], residual, strict=True)),
+                          "taps": shaper.taps.tolist()}))
+        return 0
+    print(f"{shaper.kind} shaper, Ts = {1e3 * shaper.ts_s:g} ms, s_f = {shaper.s_f}")
+    print(f"  n_min = {shaper.n_min} taps ({(shaper.n_min - 1) * shaper.ts_s:.2f} s), "
+          f"n = {shaper.n} taps, duration {shaper.duration_s:.2f} s, "
+          f"||h||^2 = {shaper.h2_norm_sq:.6g}")
+    for m, v in zip(modes, residual, strict=True):
+        lo, hi = shaper.band(m.omega, m.xi)
+        print(f"  {m.name:<10} omega {m.omega:.4f} rad/s, xi {m.xi:.4f}: residual {v:.2e}, "
+              f"residual <= 5 % for {lo:.3f}..{hi:.3f} rad/s")
+    if args.output:
+        print(f"  written: {args.output}")
+    return 0
+
+
+def cmd_header(args) -> int:
+    from pathlib import Path
+
+    from flyingbelt.io import atomic_write_text
+    from flyingbelt.shaping import default_shaper
+    from flyingbelt.shaping.coeffs import to_c_header
+
+    text = to_c_header(default_shaper())
+    if args.output:
+        atomic_write_text(Path(args.output), text)
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
 COMMANDS: dict[str, tuple[Callable, str]] = {
     "modes": (cmd_modes, "the belt's modes: omega [rad/s], f [Hz], xi, name"),
+    "design": (cmd_design, "design an input shaper (time-optimal LP, then H2 QP) -> XML"),
+    "header": (cmd_header, "regenerate the firmware's default shaper header"),
 }
 
 
@@ -47,6 +115,18 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("modes", help=COMMANDS["modes"][1])
     p.add_argument("--belt", metavar="FILE", help="belt TOML (default: the paper's belt)")
     p.add_argument("--json", action="store_true", help="machine-readable output")
+    p = sub.add_parser("design", help=COMMANDS["design"][1])
+    p.add_argument("--omega", type=float, nargs="+", metavar="RAD_S", help="modal frequencies")
+    p.add_argument("--xi", type=float, nargs="+", help="damping ratios (one, or one per mode)")
+    p.add_argument("--modes", metavar="FILE", help="a modes file (from `flyingbelt identify`)")
+    p.add_argument("--order", choices=list(ORDERS), help="robustness order (default zvd)")
+    p.add_argument("--ts", type=float, default=0.01, help="sampling period [s] (default 0.01)")
+    p.add_argument("--sf", type=float, default=0.15, help="smoothing factor in [0, 1]")
+    p.add_argument("--time-optimal", action="store_true", help="the LP shaper, no smoothing")
+    p.add_argument("-o", "--output", metavar="XML", help="write the coefficient file")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p = sub.add_parser("header", help=COMMANDS["header"][1])
+    p.add_argument("-o", "--output", metavar="FILE", help="default: stdout")
     return parser
 
 

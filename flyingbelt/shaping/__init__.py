@@ -1,0 +1,75 @@
+"""Input shaping: conditions, time-optimal (LP) and H2-optimal (QP) synthesis, classic shapers,
+the ``Shaper`` object and coefficient files.
+
+The entry point is ``design(modes, ts_s, s_f)`` (Algorithm 1 of the paper).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from flyingbelt.modes import ModalSet
+from flyingbelt.shaping import classic
+from flyingbelt.shaping.shaper import Shaper, ShaperStream
+from flyingbelt.shaping.synthesis import (
+    MAX_DESIGN_TAPS,
+    InfeasibleShaperError,
+    ShaperWarning,
+    h2_optimal,
+    time_optimal,
+)
+
+__all__ = ["PAPER_OMEGAS", "InfeasibleShaperError", "Shaper", "ShaperStream", "ShaperWarning",
+           "classic_shaper", "default_shaper", "design", "design_time_optimal", "paper_modes",
+           "smoothed_length"]
+
+
+def smoothed_length(n_min: int, s_f: float) -> int:
+    """n = n_min + round(s_f · n_min) (the paper's mapping; round half to even, as Python)."""
+    if not (isinstance(s_f, (int, float)) and math.isfinite(s_f) and 0 <= s_f <= 1):
+        raise ValueError(f"s_f must be in [0, 1], got {s_f!r}")
+    return n_min + round(s_f * n_min)
+
+
+def design_time_optimal(modes: ModalSet, ts_s: float, max_taps: int = MAX_DESIGN_TAPS
+                        ) -> Shaper:
+    """The shortest nonnegative shaper meeting every mode's conditions (the LP)."""
+    n_min, taps, _ = time_optimal(modes, ts_s, max_taps)
+    return Shaper(taps, ts_s, modes, "time_optimal", 0.0, n_min)
+
+
+def design(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
+           max_taps: int = MAX_DESIGN_TAPS) -> Shaper:
+    """Algorithm 1: n_min by the LP, then the H2-optimal shaper of n_min + round(s_f n_min) taps."""
+    smoothed_length(1, s_f)  # validates s_f before any solving
+    n_min, to_taps, _ = time_optimal(modes, ts_s, max_taps)
+    n = smoothed_length(n_min, s_f)
+    if n > max_taps:
+        raise InfeasibleShaperError(f"n = {n} taps exceeds the limit max_taps = {max_taps}")
+    taps = h2_optimal(modes, ts_s, n)
+    return Shaper(taps, ts_s, modes, "h2", float(s_f), n_min)
+
+
+#: The paper's modes (Table "Model parameters") with 1 % damping, Ts = 10 ms and s_f = 0.15:
+#: the firmware's built-in default shaper.
+PAPER_OMEGAS = (2.58, 3.55)
+
+
+def paper_modes(xi: float = 0.01) -> ModalSet:
+    return ModalSet.from_arrays(PAPER_OMEGAS, xi, ["swing", "torsion"])
+
+
+def default_shaper() -> Shaper:
+    return design(paper_modes(), 0.01, 0.15)
+
+
+def classic_shaper(name: str, omega_rad_s: float, xi: float = 0.0, ts_s: float | None = None
+                   ) -> Shaper | tuple[np.ndarray, np.ndarray]:
+    """A classic shaper: (amplitudes, times) when ``ts_s`` is None, else digitized taps."""
+    a, t = classic.continuous(name, omega_rad_s, xi)
+    if ts_s is None:
+        return a, t
+    return Shaper(classic.digitize(a, t, ts_s), ts_s, ModalSet.from_arrays([omega_rad_s], xi),
+                  name)

@@ -1,0 +1,92 @@
+"""The sensitivity function V(ω, ξ) of an FIR shaper and its zero-vibration conditions (§V).
+
+For taps h_i at t_i = i·Ts and a mode (ω, ξ), with σ = ξω + iω_d and ω_d = ω√(1 − ξ²),
+
+    C + iS = F(σ) = Σ h_i e^{σ t_i},     V = e^{−ξω t_n} |F(σ)|.
+
+V has a kink at zero, so the conditions are written on C and S: V = 0 ⇔ C = S = 0, and the
+robustness conditions ∂V/∂ω = ∂V/∂ξ = 0 (at V = 0) ⇔ ∂C/∂ω = ∂S/∂ω = ∂C/∂ξ = ∂S/∂ξ = 0.
+Both derivatives are F'(σ)·∂σ/∂(ω, ξ), so the four rows have rank two: rank-revealing QR drops
+the dependent ones. Order 2 (ZVDD) adds the second derivatives in ω and ξ.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg as sla
+
+from flyingbelt.modes import ModalSet, Mode
+
+
+def _sigma(mode_omega: float, xi: float) -> complex:
+    return complex(xi * mode_omega, mode_omega * np.sqrt(1.0 - xi * xi))
+
+
+def mode_rows(mode: Mode, t_s: np.ndarray) -> np.ndarray:
+    """Real rows (each · h = 0) of C, S and their ω/ξ derivatives up to ``mode.order``.
+
+    Derivatives of e^{σ(ω,ξ) t} by the chain rule: ∂/∂ω → σ_ω t e^{σt},
+    ∂²/∂ω² → (σ_ωω t + σ_ω² t²) e^{σt}, etc., with σ_ω, σ_ξ, σ_ωω, σ_ωξ, σ_ξξ in closed form.
+    """
+    w, z = mode.omega, mode.xi
+    r = np.sqrt(1.0 - z * z)
+    s_w, s_z = complex(z, r), complex(w, -w * z / r)
+    s_ww, s_wz, s_zz = 0j, complex(1.0, -z / r), complex(0.0, -w / r**3)
+    e = np.exp(_sigma(w, z) * t_s)
+    cols = [e]
+    if mode.order >= 1:
+        cols += [s_w * t_s * e, s_z * t_s * e]
+    if mode.order >= 2:
+        cols += [(s_ww * t_s + s_w**2 * t_s**2) * e, (s_wz * t_s + s_w * s_z * t_s**2) * e,
+                 (s_zz * t_s + s_z**2 * t_s**2) * e]
+    rows = []
+    for c in cols:
+        rows += [c.real, c.imag]
+    return np.array(rows)
+
+
+def equality_system(modes: ModalSet, n: int, ts_s: float, rank_tol: float = 1e-10
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """A_eq h = b_eq for an n-tap shaper: every mode's rows (independent ones only, each scaled
+    to unit norm) and unity DC gain Σh = 1 as the last row."""
+    t = np.arange(n) * ts_s
+    rows = np.vstack([mode_rows(m, t) for m in modes])
+    norms = np.linalg.norm(rows, axis=1)
+    rows = rows[norms > 0] / norms[norms > 0, None]
+    # rank-revealing QR on the rows: keep a maximal independent subset
+    _, R, piv = sla.qr(rows.T, mode="economic", pivoting=True)
+    d = np.abs(np.diag(R))
+    keep = np.sort(piv[: int(np.sum(d > rank_tol * d[0]))])
+    A = np.vstack([rows[keep], np.ones(n) / np.sqrt(n)])
+    b = np.zeros(A.shape[0])
+    b[-1] = 1.0 / np.sqrt(n)
+    return A, b
+
+
+def sensitivity(taps: np.ndarray, ts_s: float, omega, xi) -> np.ndarray:
+    """V(ω, ξ): the residual vibration relative to an unshaped step (1 = none removed)."""
+    taps = np.asarray(taps, float)
+    t = np.arange(len(taps)) * ts_s
+    omega = np.atleast_1d(np.asarray(omega, float))
+    xi = np.broadcast_to(np.asarray(xi, float), omega.shape)
+    out = np.empty(omega.shape)
+    for k, (w, z) in enumerate(zip(omega.ravel(), xi.ravel(), strict=True)):
+        s = _sigma(w, z)
+        # e^{−ξω t_n} |Σ h e^{σ t}| computed as |Σ h e^{σ (t − t_n)}| (no overflow)
+        out.flat[k] = abs(np.sum(taps * np.exp(s * (t - t[-1]))))
+    return out
+
+
+def sensitivity_impulses(amplitudes, times_s, omega, xi=0.0) -> np.ndarray:
+    """V(ω, ξ) of a continuous shaper: impulses ``amplitudes`` at ``times_s`` [s]."""
+    a, t = np.asarray(amplitudes, float), np.asarray(times_s, float)
+    omega = np.atleast_1d(np.asarray(omega, float))
+    xi = np.broadcast_to(np.asarray(xi, float), omega.shape)
+    sig = xi * omega + 1j * omega * np.sqrt(1 - xi**2)
+    return np.abs(np.exp(np.multiply.outer(sig, t - t[-1])) @ a)
+
+
+def residuals(taps: np.ndarray, ts_s: float, modes: ModalSet) -> dict[str, np.ndarray]:
+    """Per mode, |C|, |S| and the derivative rows of ``mode_rows`` applied to the taps."""
+    t = np.arange(len(taps)) * ts_s
+    return {m.name or f"{m.omega:.4g}": np.abs(mode_rows(m, t) @ taps) for m in modes}

@@ -1,0 +1,78 @@
+"""Properties of the synthesized shapers over random admissible modes (hypothesis)."""
+
+import numpy as np
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from flyingbelt.modes import ModalSet, Mode
+from flyingbelt.shaping import design, smoothed_length
+from flyingbelt.shaping.conditions import equality_system, mode_rows
+from flyingbelt.shaping.synthesis import FeasibilityLP, h2_daqp
+
+TS = 0.01
+
+
+@st.composite
+def modal_sets(draw):
+    k = draw(st.integers(1, 3))
+    omegas = sorted(draw(st.lists(st.floats(1.5, 12.0), min_size=k, max_size=k)))
+    for a, b in zip(omegas, omegas[1:], strict=False):
+        if b < 1.05 * a:
+            omegas = omegas[:1]
+            break
+    modes = [Mode(w, draw(st.floats(0.0, 0.1)), f"m{i}", order=draw(st.integers(0, 2)))
+             for i, w in enumerate(omegas)]
+    return ModalSet(tuple(modes))
+
+
+def derivative_residuals(taps, modes):
+    """|C|, |S| and the ω/ξ derivative rows at each mode, scaled by the rows' own size."""
+    t = np.arange(taps.size) * TS
+    out = []
+    for m in modes:
+        rows = mode_rows(m, t)
+        out.append(np.abs(rows @ taps) / np.maximum(1.0, np.abs(rows) @ taps))
+    return np.concatenate(out)
+
+
+SETTINGS = settings(max_examples=25, deadline=None,
+                    suppress_health_check=[HealthCheck.too_slow])
+
+
+@SETTINGS
+@given(modal_sets(), st.floats(0.0, 1.0))
+def test_designs_meet_every_condition(modes, s_f):
+    s = design(modes, TS, s_f)
+    assert s.n == smoothed_length(s.n_min, s_f)
+    assert np.all(s.taps >= 0)
+    assert abs(s.taps.sum() - 1) <= 1e-9
+    assert np.max(derivative_residuals(s.taps, modes)) <= 1e-9
+    assert np.all(s.sensitivity(modes.omega, modes.xi) <= 1e-9)
+
+
+@SETTINGS
+@given(modal_sets())
+def test_n_min_is_minimal(modes):
+    s = design(modes, TS, 0.0)
+    lp = FeasibilityLP(modes, TS, s.n_min)
+    assert lp.solve(s.n_min) is not None
+    assert lp.solve(s.n_min - 1) is None
+
+
+@SETTINGS
+@given(modal_sets(), st.floats(0.0, 1.0), st.floats(0.0, 1.0))
+def test_h2_norm_does_not_grow_with_smoothing(modes, a, b):
+    lo, hi = sorted((a, b))
+    s_lo, s_hi = design(modes, TS, lo), design(modes, TS, hi)
+    assert s_hi.h2_norm_sq <= s_lo.h2_norm_sq * (1 + 1e-9)
+
+
+@SETTINGS
+@given(modal_sets(), st.floats(0.05, 1.0))
+def test_dual_newton_equals_daqp(modes, s_f):
+    s = design(modes, TS, s_f)
+    A, b = equality_system(modes, s.n, TS)
+    ref = h2_daqp(A, b)
+    assert ref is not None
+    np.testing.assert_allclose(s.taps, ref, atol=1e-8)
+    assert s.h2_norm_sq <= ref @ ref * (1 + 1e-9)
