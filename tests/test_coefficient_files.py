@@ -73,7 +73,7 @@ def test_values_are_validated_before_the_crc():
         from_xml(file_with(["nan", "0.5"]))
     with pytest.raises(CoefficientFileError, match=">= 0"):
         from_xml(file_with(["1.5", "-0.5"]))
-    with pytest.raises(CoefficientFileError, match="sum to 0.9"):
+    with pytest.raises(CoefficientFileError, match=r"sum to 0\.9"):
         from_xml(file_with(["0.4", "0.5"]))
     with pytest.raises(CoefficientFileError, match="non-number"):
         from_xml(file_with(["abc", "0.5"]))

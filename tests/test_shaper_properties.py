@@ -1,5 +1,7 @@
 """Properties of the synthesized shapers over random admissible modes (hypothesis)."""
 
+import itertools
+
 import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -16,7 +18,7 @@ TS = 0.01
 def modal_sets(draw):
     k = draw(st.integers(1, 3))
     omegas = sorted(draw(st.lists(st.floats(1.5, 12.0), min_size=k, max_size=k)))
-    for a, b in zip(omegas, omegas[1:], strict=False):
+    for a, b in itertools.pairwise(omegas):
         if b < 1.05 * a:
             omegas = omegas[:1]
             break

@@ -44,7 +44,7 @@ def design(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
            max_taps: int = MAX_DESIGN_TAPS) -> Shaper:
     """Algorithm 1: n_min by the LP, then the H2-optimal shaper of n_min + round(s_f n_min) taps."""
     smoothed_length(1, s_f)  # validates s_f before any solving
-    n_min, to_taps, _ = time_optimal(modes, ts_s, max_taps)
+    n_min, _to_taps, _ = time_optimal(modes, ts_s, max_taps)
     n = smoothed_length(n_min, s_f)
     if n > max_taps:
         raise InfeasibleShaperError(f"n = {n} taps exceeds the limit max_taps = {max_taps}")

@@ -93,11 +93,11 @@ def continuous(name: str, omega_rad_s: float, xi: float = 0.0) -> tuple[np.ndarr
 def digitize(amplitudes: np.ndarray, times_s: np.ndarray, ts_s: float) -> np.ndarray:
     """Taps on the Ts grid: each impulse split between its two neighbouring samples so that
     the sum and the first moment (the delay) are kept."""
-    n = int(math.floor(times_s[-1] / ts_s + 1e-9)) + 2
+    n = math.floor(times_s[-1] / ts_s + 1e-9) + 2
     taps = np.zeros(n)
     for a, t in zip(amplitudes, times_s, strict=True):
         x = t / ts_s
-        i = int(math.floor(x + 1e-12))
+        i = math.floor(x + 1e-12)
         frac = x - i
         taps[i] += a * (1.0 - frac)
         if frac > 1e-12:

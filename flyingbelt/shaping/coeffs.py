@@ -24,9 +24,9 @@ import xml.etree.ElementTree as ET
 import zlib
 from pathlib import Path
 
-import defusedxml.ElementTree as DET
 import numpy as np
 from defusedxml import DefusedXmlException
+from defusedxml import ElementTree as SafeET
 
 from flyingbelt.io import atomic_write_text
 from flyingbelt.modes import ModalSet, Mode
@@ -99,10 +99,10 @@ def _float(el, name: str, path) -> float:
 def from_xml(text: str, path: str = "<xml>", max_taps: int = FIRMWARE_MAX_TAPS) -> Shaper:
     """Parse and validate; every problem raises ``CoefficientFileError`` naming it."""
     try:
-        root = DET.fromstring(text)
+        root = SafeET.fromstring(text)
     except DefusedXmlException as e:  # entities, DTDs: the classic XML bombs
         raise CoefficientFileError(f"{path}: refused: {type(e).__name__}: {e}") from None
-    except (DET.ParseError, ValueError) as e:
+    except (SafeET.ParseError, ValueError) as e:
         raise CoefficientFileError(f"{path}: not well-formed XML ({e})") from None
     if root.tag != "flyingbelt-shaper":
         raise CoefficientFileError(f"{path}: root element is <{root.tag}>, "

@@ -51,7 +51,7 @@ def check_design_inputs(modes: ModalSet, ts_s: float) -> None:
 def lower_bound_taps(modes: ModalSet, ts_s: float) -> int:
     """n ≥ 1 + ⌈max_k (r_k + 1) π / (ω_d,k Ts)⌉ − 1 for nonnegative taps (see the module doc)."""
     need = max((m.order + 1) * math.pi / (m.omega * math.sqrt(1 - m.xi**2)) for m in modes)
-    return max(2, int(math.ceil(need / ts_s - 1e-9)) + 1)
+    return max(2, math.ceil(need / ts_s - 1e-9) + 1)
 
 
 @contextlib.contextmanager
@@ -163,7 +163,7 @@ def _bracket_up(modes: ModalSet, ts_s: float, n: int, max_taps: int):
             raise InfeasibleShaperError(
                 f"no nonnegative shaper of at most max_taps = {max_taps} taps "
                 f"({max_taps * ts_s:.4g} s) meets the conditions")
-        lo, n = n, min(max_taps, max(n + 1, int(math.ceil(1.25 * n))))
+        lo, n = n, min(max_taps, max(n + 1, math.ceil(1.25 * n)))
 
 
 #: Above this many taps, n_min is first found on a coarser grid (a multiple of Ts).
