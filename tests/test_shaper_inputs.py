@@ -45,3 +45,11 @@ def test_length_limit_is_named():
 def test_band_mode():
     with pytest.raises(ValueError, match="band"):
         Mode(2.0, 0.0, "x", band=(2.1, 2.5))
+
+
+def test_nearly_equal_modes_are_refused_with_advice():
+    from flyingbelt.modes import ModalSet
+
+    close = ModalSet.from_arrays([2.574, 2.5756, 3.73], 0.0, ["swing x", "swing y", "torsion"])
+    with pytest.raises(ValueError, match=r"swing x .* and swing y .* 0\.0622 % apart.*merge"):
+        design(close, 0.01, 0.15)

@@ -36,14 +36,32 @@ def smoothed_length(n_min: int, s_f: float) -> int:
 def design_time_optimal(modes: ModalSet, ts_s: float, max_taps: int = MAX_DESIGN_TAPS
                         ) -> Shaper:
     """The shortest nonnegative shaper meeting every mode's conditions (the LP)."""
+    check_separation(modes)
     n_min, taps, _ = time_optimal(modes, ts_s, max_taps)
     return Shaper(taps, ts_s, modes, "time_optimal", 0.0, n_min)
+
+
+#: Modes closer than this (relative) make the conditions numerically dependent.
+MIN_MODE_SEPARATION = 5e-3
+
+
+def check_separation(modes: ModalSet) -> None:
+    """Nearly equal modes (like the belt's two swings, 0.06 % apart) make the constraint rows
+    nearly dependent: merge them into one mode, whose ZVD conditions cover both."""
+    for a, b in zip(modes, list(modes)[1:], strict=False):
+        if b.omega - a.omega < MIN_MODE_SEPARATION * b.omega:
+            raise ValueError(
+                f"modes {a.name or a.omega} ({a.omega:.5g} rad/s) and {b.name or b.omega} "
+                f"({b.omega:.5g} rad/s) are only {100 * (b.omega / a.omega - 1):.3g} % apart "
+                f"(< {100 * MIN_MODE_SEPARATION:g} %): merge them into one mode "
+                "(LinearModel.modal_set() does), a robust shaper at one covers both")
 
 
 def design(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
            max_taps: int = MAX_DESIGN_TAPS) -> Shaper:
     """Algorithm 1: n_min by the LP, then the H2-optimal shaper of n_min + round(s_f n_min) taps."""
     smoothed_length(1, s_f)  # validates s_f before any solving
+    check_separation(modes)
     n_min, _to_taps, _ = time_optimal(modes, ts_s, max_taps)
     n = smoothed_length(n_min, s_f)
     if n > max_taps:
