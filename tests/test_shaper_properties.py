@@ -1,6 +1,7 @@
 """Properties of the synthesized shapers over random admissible modes (hypothesis)."""
 
 import itertools
+import warnings
 
 import numpy as np
 from hypothesis import HealthCheck, given, settings
@@ -55,7 +56,9 @@ def test_designs_meet_every_condition(modes, s_f):
 @SETTINGS
 @given(modal_sets())
 def test_n_min_is_minimal(modes):
-    s = design(modes, TS, 0.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the s_f = 0 QP may fall back to the LP vertex
+        s = design(modes, TS, 0.0)
     lp = FeasibilityLP(modes, TS, s.n_min)
     assert lp.solve(s.n_min) is not None
     assert lp.solve(s.n_min - 1) is None
@@ -78,3 +81,16 @@ def test_dual_newton_equals_daqp(modes, s_f):
     assert ref is not None
     np.testing.assert_allclose(s.taps, ref, atol=1e-8)
     assert s.h2_norm_sq <= ref @ ref * (1 + 1e-9)
+
+
+def test_thin_feasible_set_falls_back_to_the_vertex_with_a_warning():
+    # found by hypothesis: at s_f = 0 the QP's feasible set is a sliver the solvers miss
+    import pytest
+
+    from flyingbelt.shaping import ShaperWarning
+
+    modes = ModalSet((Mode(7.5, 0.0625, "a", order=2), Mode(8.0, 0.0625, "b", order=2)))
+    with pytest.warns(ShaperWarning, match="time-optimal"):
+        s = design(modes, TS, 0.0)
+    assert np.all(s.taps >= 0) and abs(s.taps.sum() - 1) <= 1e-9
+    assert np.max(derivative_residuals(s.taps, modes)) <= 1e-9

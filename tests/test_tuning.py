@@ -8,7 +8,7 @@ def test_shaper_from_the_models_modes_cancels_the_linear_residual(paper_linear):
     raw = shaped_move(paper_linear, None, np.pi)
     s = design(paper_linear.modal_set(), 0.01, 0.15)
     mv = shaped_move(paper_linear, s, np.pi)
-    assert mv.alpha[-1] == np.pi and np.all(np.diff(mv.alpha) >= -1e-15)
+    assert abs(mv.alpha[-1] - np.pi) < 1e-12 and np.all(np.diff(mv.alpha) >= -1e-15)
     assert mv.residual_pkpk() < 1e-6 * raw.residual_pkpk()
 
 

@@ -7,6 +7,7 @@ The entry point is ``design(modes, ts_s, s_f)`` (Algorithm 1 of the paper).
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 
@@ -62,11 +63,19 @@ def design(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
     """Algorithm 1: n_min by the LP, then the H2-optimal shaper of n_min + round(s_f n_min) taps."""
     smoothed_length(1, s_f)  # validates s_f before any solving
     check_separation(modes)
-    n_min, _to_taps, _ = time_optimal(modes, ts_s, max_taps)
+    n_min, to_taps, _ = time_optimal(modes, ts_s, max_taps)
     n = smoothed_length(n_min, s_f)
     if n > max_taps:
         raise InfeasibleShaperError(f"n = {n} taps exceeds the limit max_taps = {max_taps}")
-    taps = h2_optimal(modes, ts_s, n)
+    try:
+        taps = h2_optimal(modes, ts_s, n)
+    except InfeasibleShaperError:
+        # At (or near) n_min the feasible set can be a sliver that the QP solvers cannot
+        # resolve to 1e-9; the time-optimal vertex is feasible there and is used instead.
+        taps = np.concatenate([to_taps, np.zeros(n - n_min)])
+        warnings.warn(ShaperWarning(
+            f"the H2 QP at n = {n} taps did not converge; using the time-optimal shaper "
+            "(raise s_f for a smoother one)"), stacklevel=2)
     return Shaper(taps, ts_s, modes, "h2", float(s_f), n_min)
 
 
