@@ -63,7 +63,7 @@ def cmd_design(args) -> int:
     if args.time_optimal:
         shaper = design_time_optimal(modes, args.ts)
     else:
-        shaper = design(modes, args.ts, args.sf)
+        shaper = design(modes, args.ts, args.sf, use_bands=args.bands)
     if args.output:
         save_xml(shaper, args.output)
     residual = shaper.residual_at_modes()
@@ -87,6 +87,33 @@ def cmd_design(args) -> int:
     return 0
 
 
+def cmd_identify(args) -> int:
+    import warnings
+
+    from flyingbelt.identify import IdentificationWarning, identify_log
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IdentificationWarning)  # reported below, once
+        ident = identify_log(args.log, signals=args.signal, max_modes=args.max_modes,
+                             reaction_sd_s=args.reaction_sd)
+    if args.output:
+        ident.modal_set().save(args.output)
+    if args.json:
+        print(json.dumps(ident.to_json(), indent=2))
+        return 0
+    print(f"{args.log}: {ident.kind} log")
+    print(f"{'mode':<10}{'omega [rad/s]':>14}{'95 % interval':>22}{'xi':>9}{'from':>20}")
+    for m in ident.modes:
+        xi = "-" if m.xi is None else f"{m.xi:.4f}"
+        ci = f"{m.omega_ci[0]:.4f} .. {m.omega_ci[1]:.4f}"
+        print(f"{m.name:<10}{m.omega:>14.4f}{ci:>22}{xi:>9}{m.source:>20}")
+    for v in ident.verdicts:
+        print(f"warning: {v}")
+    if args.output:
+        print(f"written: {args.output}  (use: flyingbelt design --modes {args.output} --bands)")
+    return 0
+
+
 def cmd_header(args) -> int:
     from pathlib import Path
 
@@ -106,6 +133,7 @@ COMMANDS: dict[str, tuple[Callable, str]] = {
     "modes": (cmd_modes, "the belt's modes: omega [rad/s], f [Hz], xi, name"),
     "design": (cmd_design, "design an input shaper (time-optimal LP, then H2 QP) -> XML"),
     "header": (cmd_header, "regenerate the firmware's default shaper header"),
+    "identify": (cmd_identify, "the belt's modes from a period log or a time-series log"),
 }
 
 
@@ -123,7 +151,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--ts", type=float, default=0.01, help="sampling period [s] (default 0.01)")
     p.add_argument("--sf", type=float, default=0.15, help="smoothing factor in [0, 1]")
     p.add_argument("--time-optimal", action="store_true", help="the LP shaper, no smoothing")
+    p.add_argument("--bands", action="store_true",
+                   help="robust over each mode's uncertainty band (from a modes file)")
     p.add_argument("-o", "--output", metavar="XML", help="write the coefficient file")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p = sub.add_parser("identify", help=COMMANDS["identify"][1])
+    p.add_argument("log", help="CSV: 'mode,cycles,seconds' or 't,<signal>,...' (degrees)")
+    p.add_argument("--signal", action="append", help="only this signal (repeatable)")
+    p.add_argument("--max-modes", type=int, default=3, help="per signal (default 3)")
+    p.add_argument("--reaction-sd", type=float, default=0.1,
+                   help="stopwatch reaction-time standard deviation [s] (default 0.1)")
+    p.add_argument("-o", "--output", metavar="TOML", help="write a modes file")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p = sub.add_parser("header", help=COMMANDS["header"][1])
     p.add_argument("-o", "--output", metavar="FILE", help="default: stdout")
@@ -135,7 +173,7 @@ def main(argv: list[str] | None = None) -> int:
     func = COMMANDS[args.command][0]
     try:
         return func(args)
-    except (ValueError, FileNotFoundError) as e:
+    except (ValueError, FileNotFoundError, OSError) as e:
         print(f"flyingbelt {args.command}: error: {e}", file=sys.stderr)
         return 2
 

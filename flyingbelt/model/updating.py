@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 from scipy.optimize import brentq
 
 from flyingbelt.model.linear import linearize
@@ -80,3 +81,49 @@ def fit_parameter(params: BeltParams, name: str, omega_target: float, mode: str 
     value = brentq(gap, lo, hi, xtol=1e-12 * abs(nominal), rtol=1e-12)
     updated = UPDATABLE[name](params, value)
     return Update(name, value, nominal, mode, mode_omega(updated, mode), updated)
+
+
+@dataclass(frozen=True)
+class JointUpdate:
+    """Several parameters fitted together; ``plausible`` if each stays within ``limits`` of its
+    nominal value (relative)."""
+
+    values: dict[str, float]
+    nominal: dict[str, float]
+    omegas: dict[str, float]
+    params: BeltParams
+    plausible: bool
+
+
+def fit_parameters(params: BeltParams, names: tuple[str, ...], targets: dict[str, float],
+                   limits: float = 0.3) -> JointUpdate:
+    """Fit len(targets) parameters so that the modes named in ``targets`` (e.g.
+    {"torsion": 3.6, "swing": 2.55}) get those ω [rad/s]."""
+    from scipy.optimize import least_squares
+
+    if len(names) != len(targets):
+        raise ValueError(f"fit as many parameters as targets: {names} for {list(targets)}")
+    for n in names:
+        if n not in UPDATABLE:
+            raise ValueError(f"parameter {n!r} cannot be updated; choose from {sorted(UPDATABLE)}")
+    nominal = {n: _nominal(params, n) for n in names}
+
+    def build(x):
+        p = params
+        for n, v in zip(names, x, strict=True):
+            p = UPDATABLE[n](p, v * nominal[n])
+        return p
+
+    def gap(x):
+        try:
+            p = build(x)
+            return [mode_omega(p, m) / w - 1 for m, w in targets.items()]
+        except ValueError:
+            return [1.0] * len(targets)
+
+    sol = least_squares(gap, np.ones(len(names)), bounds=(0.2, 5.0), xtol=1e-14, ftol=1e-14)
+    fitted = build(sol.x)
+    values = {n: float(x * nominal[n]) for n, x in zip(names, sol.x, strict=True)}
+    omegas = {m: mode_omega(fitted, m) for m in targets}
+    ok = all(abs(x - 1) <= limits for x in sol.x)
+    return JointUpdate(values, nominal, omegas, fitted, ok)

@@ -11,7 +11,7 @@ import warnings
 
 import numpy as np
 
-from flyingbelt.modes import ModalSet
+from flyingbelt.modes import ModalSet, Mode
 from flyingbelt.shaping import classic
 from flyingbelt.shaping.shaper import Shaper, ShaperStream
 from flyingbelt.shaping.synthesis import (
@@ -23,8 +23,8 @@ from flyingbelt.shaping.synthesis import (
 )
 
 __all__ = ["PAPER_OMEGAS", "InfeasibleShaperError", "Shaper", "ShaperStream", "ShaperWarning",
-           "classic_shaper", "default_shaper", "design", "design_time_optimal", "paper_modes",
-           "smoothed_length"]
+           "classic_shaper", "default_shaper", "design", "design_over_bands",
+           "design_time_optimal", "paper_modes", "smoothed_length"]
 
 
 def smoothed_length(n_min: int, s_f: float) -> int:
@@ -58,10 +58,51 @@ def check_separation(modes: ModalSet) -> None:
                 "(LinearModel.modal_set() does), a robust shaper at one covers both")
 
 
+#: Residual the band-robust design allows anywhere in a mode's band (as the EI shapers do).
+BAND_LEVEL = 0.05
+
+
+def _band_excess(shaper: Shaper, modes: ModalSet, level: float) -> list[int]:
+    """Indices of the banded modes where V exceeds ``level`` somewhere in the band."""
+    bad = []
+    for i, m in enumerate(modes):
+        if m.band is not None:
+            grid = np.linspace(m.band[0], m.band[1], 41)
+            if np.max(shaper.sensitivity(grid, m.xi)) > level:
+                bad.append(i)
+    return bad
+
+
+def design_over_bands(modes: ModalSet, ts_s: float, s_f: float, level: float = BAND_LEVEL,
+                      max_taps: int = MAX_DESIGN_TAPS) -> Shaper:
+    """Robust over each mode's uncertainty band: the shortest robustness order per mode (from
+    its own order up to ZVDD) whose shaper keeps V <= ``level`` across the band, checked by
+    evaluating V on the band. Raises ``ValueError`` if even ZVDD cannot."""
+    orders = [m.order for m in modes]
+    while True:
+        plain = ModalSet(tuple(Mode(m.omega, m.xi, m.name, None, o)
+                               for m, o in zip(modes, orders, strict=True)))
+        shaper = design(plain, ts_s, s_f, max_taps)
+        bad = _band_excess(shaper, modes, level)
+        if not bad:
+            return Shaper(shaper.taps, ts_s, plain, "h2_bands", shaper.s_f, shaper.n_min)
+        for i in bad:
+            if orders[i] >= 2:
+                m = modes[i]
+                raise ValueError(
+                    f"the band {m.band[0]:.4g}..{m.band[1]:.4g} rad/s of mode {m.name} is too "
+                    f"wide to keep the residual below {level:g} even with ZVDD; measure the "
+                    "mode again (more trials, a longer record)")
+            orders[i] += 1
+
+
 def design(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
-           max_taps: int = MAX_DESIGN_TAPS) -> Shaper:
-    """Algorithm 1: n_min by the LP, then the H2-optimal shaper of n_min + round(s_f n_min) taps."""
+           max_taps: int = MAX_DESIGN_TAPS, use_bands: bool = False) -> Shaper:
+    """Algorithm 1: n_min by the LP, then the H2-optimal shaper of n_min + round(s_f n_min) taps.
+    With ``use_bands``, robust over the modes' uncertainty bands (``design_over_bands``)."""
     smoothed_length(1, s_f)  # validates s_f before any solving
+    if use_bands:
+        return design_over_bands(modes, ts_s, s_f, max_taps=max_taps)
     check_separation(modes)
     n_min, to_taps, _ = time_optimal(modes, ts_s, max_taps)
     n = smoothed_length(n_min, s_f)
