@@ -17,6 +17,9 @@ export MPLBACKEND=${MPLBACKEND:-Agg}
 if [ "${1:-}" = "--test" ]; then
   shift
   .venv/bin/ruff check .
+  cmake -S firmware/host -B build/host -DCMAKE_BUILD_TYPE=Release >/dev/null
+  cmake --build build/host -j 2 >/dev/null
+  (cd build/host && ctest --output-on-failure)
   exec .venv/bin/python -m pytest -n 2 --dist loadfile --nbval-lax -p no:cacheprovider "$@"
 fi
 exec .venv/bin/flyingbelt "$@"

@@ -129,7 +129,99 @@ def cmd_header(args) -> int:
     return 0
 
 
+def _port(args) -> str:
+    import os
+
+    port = args.port or os.environ.get("FLYINGBELT_PORT", "")
+    if not port:
+        raise ValueError("no port: give --port or set FLYINGBELT_PORT "
+                         "(`flyingbelt virtual-board` prints one)")
+    return port
+
+
+def cmd_virtual_board(args) -> int:
+    import signal
+    import time
+
+    from flyingbelt.device.virtual import VirtualBoard
+
+    board = VirtualBoard(flash=args.flash, lockstep=args.lockstep, link=args.link).start()
+    print(board.port, flush=True)
+    signal.signal(signal.SIGTERM, lambda *_: board.stop())
+    try:
+        while board.proc is not None and board.proc.poll() is None:
+            time.sleep(0.2)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        board.stop()
+    return 0
+
+
+def cmd_upload(args) -> int:
+    from flyingbelt.device import BeltClient
+    from flyingbelt.shaping.coeffs import load_xml
+
+    shaper = load_xml(args.xml)  # validated before anything is sent
+    with BeltClient(_port(args)) as belt:
+        crc = belt.upload(shaper)
+    print(f"uploaded and verified: {shaper.n} taps, crc32 {crc:08x}")
+    return 0
+
+
+def cmd_status(args) -> int:
+    from flyingbelt.device import BeltClient
+
+    with BeltClient(_port(args)) as belt:
+        st = belt.status()
+    if args.json:
+        doc = {"state": st["state"], "position_steps": int(st["pos"]),
+               "target_steps": int(st["target"]), "shaper_crc32": st["crc"].lower(),
+               "shaper_taps": int(st["taps"]), "ts_us": int(st["ts_us"]),
+               "frames": int(st["frames"]), "gaps": int(st["gaps"]), "errors": int(st["errors"]),
+               "firmware": st["fw"], "protocol": int(st["proto"])}
+        print(json.dumps(doc))
+        return 0
+    for k, v in st.items():
+        print(f"{k:>10}: {v}")
+    return 0
+
+
+def cmd_home(args) -> int:
+    from flyingbelt.device import BeltClient
+
+    with BeltClient(_port(args)) as belt:
+        belt.home()
+    print("homed")
+    return 0
+
+
+def cmd_stream(args) -> int:
+    import numpy as np
+
+    from flyingbelt.device import BeltClient
+    from flyingbelt.device.client import angles_for_move
+
+    if args.csv:
+        angles = np.loadtxt(args.csv, delimiter=",", ndmin=1)
+    else:
+        angles = angles_for_move(args.start, args.to, args.hold)
+    if not np.all(np.isfinite(angles)):
+        raise ValueError("the angles to stream must be finite (found NaN or inf)")
+    with BeltClient(_port(args)) as belt:
+        n = belt.stream(angles, paced=not args.unpaced)
+        st = belt.status()
+    print(f"streamed {n} frames at 100 Hz; board: {st['frames']} frames, {st['gaps']} gaps, "
+          f"position {st['pos']} steps")
+    return 0
+
+
 COMMANDS: dict[str, tuple[Callable, str]] = {
+    "virtual-board": (cmd_virtual_board, "run the host-built firmware on a pty; prints its port"),
+    "upload": (cmd_upload, "upload a shaper XML to the board, verified by CRC"),
+    "status": (cmd_status, "the board's state, position and active shaper"),
+    "home": (cmd_home, "home the stage on its hall sensor"),
+    "stream": (cmd_stream, "stream 100 Hz targets (a move, or a CSV of angles in degrees)"),
     "modes": (cmd_modes, "the belt's modes: omega [rad/s], f [Hz], xi, name"),
     "design": (cmd_design, "design an input shaper (time-optimal LP, then H2 QP) -> XML"),
     "header": (cmd_header, "regenerate the firmware's default shaper header"),
@@ -163,6 +255,24 @@ def build_parser() -> argparse.ArgumentParser:
                    help="stopwatch reaction-time standard deviation [s] (default 0.1)")
     p.add_argument("-o", "--output", metavar="TOML", help="write a modes file")
     p.add_argument("--json", action="store_true", help="machine-readable output")
+    p = sub.add_parser("virtual-board", help=COMMANDS["virtual-board"][1])
+    p.add_argument("--flash", metavar="FILE", help="persist the board's flash in FILE")
+    p.add_argument("--link", metavar="PATH", help="a stable symlink to the pty")
+    p.add_argument("--lockstep", action="store_true", help="one 10 ms tick per target frame")
+    for name in ("upload", "status", "home", "stream"):
+        p = sub.add_parser(name, help=COMMANDS[name][1])
+        p.add_argument("--port", help="serial port (default: $FLYINGBELT_PORT)")
+        if name == "upload":
+            p.add_argument("xml", help="a coefficient file from `flyingbelt design -o`")
+        if name == "status":
+            p.add_argument("--json", action="store_true", help="machine-readable output")
+        if name == "stream":
+            p.add_argument("--start", type=float, default=0.0, help="first target [deg]")
+            p.add_argument("--to", type=float, default=180.0, help="target to move to [deg]")
+            p.add_argument("--hold", type=float, default=10.0, help="seconds to stream [s]")
+            p.add_argument("--csv", help="stream these angles [deg] instead, one per 10 ms")
+            p.add_argument("--unpaced", action="store_true",
+                           help="as fast as acknowledged (a --lockstep virtual board)")
     p = sub.add_parser("header", help=COMMANDS["header"][1])
     p.add_argument("-o", "--output", metavar="FILE", help="default: stdout")
     return parser
@@ -173,7 +283,7 @@ def main(argv: list[str] | None = None) -> int:
     func = COMMANDS[args.command][0]
     try:
         return func(args)
-    except (ValueError, FileNotFoundError, OSError) as e:
+    except (ValueError, FileNotFoundError, OSError, RuntimeError) as e:
         print(f"flyingbelt {args.command}: error: {e}", file=sys.stderr)
         return 2
 

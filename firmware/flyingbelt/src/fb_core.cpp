@@ -1,0 +1,1 @@
+../../core/fb_core.cpp

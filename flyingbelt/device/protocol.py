@@ -1,0 +1,95 @@
+"""Both sides of the line protocol (firmware/PROTOCOL.md), the host half.
+
+A line is ASCII, at most 200 bytes with its '\\n': ``CMD arg ...*HH`` where HH is the XOR of
+every byte before '*', in hex. Commands that move the stage or change what is stored need the
+checksum; HELLO, STATUS and STOP may be typed without one in a serial monitor.
+"""
+
+from __future__ import annotations
+
+import math
+import struct
+from dataclasses import dataclass
+
+import numpy as np
+
+from flyingbelt.shaping.coeffs import crc32_of_taps
+
+MAX_LINE = 200
+CHUNK_TAPS = 16
+PROTOCOL_VERSION = 1
+
+
+class ProtocolError(ValueError):
+    """A malformed line, a bad checksum, or a reply that does not fit the protocol."""
+
+
+def checksum(body: str) -> int:
+    x = 0
+    for b in body.encode("ascii"):
+        x ^= b
+    return x
+
+
+def encode(*fields) -> bytes:
+    """One checksummed command line."""
+    body = " ".join(str(f) for f in fields)
+    line = f"{body}*{checksum(body):02X}\n"
+    if len(line) > MAX_LINE:
+        raise ProtocolError(f"line of {len(line)} bytes exceeds the limit of {MAX_LINE}")
+    return line.encode("ascii")
+
+
+def format_angle(deg: float) -> str:
+    """Degrees for the wire; NaN and ∞ are refused here already."""
+    if not math.isfinite(deg):
+        raise ProtocolError(f"angle must be finite, got {deg}")
+    return f"{deg:.4f}"
+
+
+@dataclass(frozen=True)
+class Reply:
+    ok: bool
+    command: str
+    fields: list[str]
+    code: int = 0
+    text: str = ""
+
+
+def decode(raw: bytes) -> Reply:
+    """Parse a reply line (checksum verified)."""
+    try:
+        line = raw.decode("ascii").rstrip("\r\n")
+    except UnicodeDecodeError:
+        raise ProtocolError(f"reply is not ASCII: {raw[:40]!r}") from None
+    body, star, hh = line.rpartition("*")
+    if not star or len(hh) != 2:
+        raise ProtocolError(f"reply has no checksum: {line!r}")
+    try:
+        ok_sum = int(hh, 16) == checksum(body)
+    except ValueError:
+        ok_sum = False
+    if not ok_sum:
+        raise ProtocolError(f"reply checksum mismatch: {line!r}")
+    parts = body.split(" ")
+    if parts[0] == "OK" and len(parts) >= 2:
+        return Reply(True, parts[1], parts[2:])
+    if parts[0] == "ERR" and len(parts) >= 4:
+        return Reply(False, parts[3], parts[4:], int(parts[1]), " ".join(parts[2:3] + parts[4:]))
+    raise ProtocolError(f"not a reply: {line!r}")
+
+
+def status_fields(reply: Reply) -> dict[str, str]:
+    return dict(f.split("=", 1) for f in reply.fields if "=" in f)
+
+
+def upload_lines(taps: np.ndarray, ts_s: float) -> list[bytes]:
+    """UB, the UC chunks (float32 bit patterns in hex) and UE for one shaper."""
+    t32 = np.asarray(taps, dtype="<f4")
+    crc = crc32_of_taps(t32)
+    lines = [encode("UB", t32.size, f"{crc:08x}", round(ts_s * 1e6))]
+    words = [f"{struct.unpack('<I', struct.pack('<f', v))[0]:08x}" for v in t32]
+    for i in range(0, len(words), CHUNK_TAPS):
+        lines.append(encode("UC", i, "".join(words[i:i + CHUNK_TAPS])))
+    lines.append(encode("UE"))
+    return lines

@@ -1,0 +1,79 @@
+"""The virtual board: the firmware core built for the host (CMake + g++), on a pty.
+
+``VirtualBoard()`` builds ``firmware/host`` if needed (or if a source is newer than the
+binary), starts it and reads its port from its first line.
+"""
+
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+
+from flyingbelt.params import REPO_ROOT
+
+HOST_DIR = REPO_ROOT / "firmware" / "host"
+BUILD_DIR = REPO_ROOT / "build" / "host"
+BINARY = BUILD_DIR / "fb_virtual_board"
+
+
+def _sources() -> list[Path]:
+    return [*HOST_DIR.glob("*.cpp"), *HOST_DIR.glob("*.h"), HOST_DIR / "CMakeLists.txt",
+            *(REPO_ROOT / "firmware" / "core").glob("*")]
+
+
+def build(force: bool = False) -> Path:
+    """Build the host firmware (virtual board, tests, benchmark); returns the board binary."""
+    newest = max(p.stat().st_mtime for p in _sources())
+    if force or not BINARY.exists() or BINARY.stat().st_mtime < newest:
+        for cmd in (["cmake", "-S", str(HOST_DIR), "-B", str(BUILD_DIR)],
+                    ["cmake", "--build", str(BUILD_DIR), "-j", "2"]):
+            r = subprocess.run(cmd, capture_output=True, text=True)
+            if r.returncode != 0:
+                raise RuntimeError(f"building the virtual board failed ({' '.join(cmd)}):\n"
+                                   f"{r.stdout[-2000:]}\n{r.stderr[-2000:]}")
+    return BINARY
+
+
+class VirtualBoard:
+    """A running virtual board; ``port`` is its pty (or ``link``, a stable symlink)."""
+
+    def __init__(self, flash: str | Path | None = None, lockstep: bool = False,
+                 link: str | Path | None = None, trace: str | Path | None = None) -> None:
+        self.flash, self.lockstep, self.link, self.trace = flash, lockstep, link, trace
+        self.proc: subprocess.Popen | None = None
+        self.port = ""
+
+    def start(self) -> VirtualBoard:
+        args = [str(build())]
+        for flag, value in (("--flash", self.flash), ("--link", self.link),
+                            ("--trace", self.trace)):
+            if value is not None:
+                args += [flag, str(value)]
+        if self.lockstep:
+            args.append("--lockstep")
+        self.proc = subprocess.Popen(args, stdout=subprocess.PIPE, text=True)
+        first = self.proc.stdout.readline().strip()
+        if not first.startswith("PORT "):
+            self.stop()
+            raise RuntimeError(f"the virtual board did not start: {first!r}")
+        self.port = first.split(" ", 1)[1]
+        return self
+
+    def stop(self) -> None:
+        if self.proc is not None:
+            self.proc.terminate()
+            try:
+                self.proc.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+            self.proc = None
+
+    def restart(self) -> VirtualBoard:
+        self.stop()
+        return self.start()
+
+    def __enter__(self) -> VirtualBoard:
+        return self.start()
+
+    def __exit__(self, *exc) -> None:
+        self.stop()
