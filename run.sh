@@ -20,6 +20,7 @@ if [ "${1:-}" = "--test" ]; then
   cmake -S firmware/host -B build/host -DCMAKE_BUILD_TYPE=Release >/dev/null
   cmake --build build/host -j 2 >/dev/null
   (cd build/host && ctest --output-on-failure)
+  export FLYINGBELT_QUICK=1
   exec .venv/bin/python -m pytest -n 2 --dist loadfile --nbval-lax -p no:cacheprovider "$@"
 fi
 exec .venv/bin/flyingbelt "$@"

@@ -216,7 +216,71 @@ def cmd_stream(args) -> int:
     return 0
 
 
+def cmd_reproduce(args) -> int:
+    import math
+    import warnings
+    from pathlib import Path
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from tqdm.auto import tqdm
+
+    from flyingbelt import plots, scenarios
+    from flyingbelt.io import atomic_write_text
+    from flyingbelt.model.linear import linearize
+    from flyingbelt.shaping import paper_modes
+    from flyingbelt.shaping.coeffs import save_xml
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    belt = _belt(args)
+    bar = tqdm(total=7, desc="reproduce", unit="step")
+    lin = linearize(belt)
+    modes = lin.modal_set() if args.modes == "model" else paper_modes()
+    bar.update(1)
+    sc = scenarios.Scenario(actuator=args.actuator)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        results, shapers = scenarios.run(belt, sc, modes, progress=bar)
+    paper_shapers = scenarios.shapers_for(paper_modes(), sc)
+    bar.update(1)
+    atomic_write_text(out / "table.md", scenarios.table_markdown(results))
+    atomic_write_text(out / "table.csv", scenarios.table_csv(results))
+    save_xml(shapers["h2"], out / "shaper.xml")
+    plots.ptp(results)
+    plt.savefig(out / "ptp.png", dpi=110, bbox_inches="tight")
+    plots.frf(lin)
+    plt.savefig(out / "frf.png", dpi=110, bbox_inches="tight")
+    plots.sensitivity({f"{k} ({args.modes} modes)": v for k, v in shapers.items()}
+                      | {f"{k} (paper modes)": v for k, v in paper_shapers.items()},
+                      modes.omega)
+    plt.savefig(out / "sensitivity.png", dpi=110, bbox_inches="tight")
+    plt.close("all")
+    bar.update(1)
+    bar.close()
+    print(f"\nbelt {belt.name}: modes " + ", ".join(f"{m.name} {m.omega:.4f}" for m in lin.modes)
+          + " rad/s (paper 2.58, 3.55)")
+    ours = shapers["time_optimal"].duration_s, shapers["h2"].duration_s
+    theirs = paper_shapers["time_optimal"].duration_s, paper_shapers["h2"].duration_s
+    print(f"shapers from the {args.modes} modes: time-optimal {ours[0]:.2f} s, H2 {ours[1]:.2f} s;"
+          f" from the paper's modes {theirs[0]:.2f} s, {theirs[1]:.2f} s (paper 4.6, 5.4); "
+          f"actuator: {args.actuator}\n")
+    print("ours (paper)")
+    print(scenarios.table_markdown(results))
+    for w in {str(c.message) for c in caught if "slack" in str(c.message)}:
+        print(f"warning: {w}")
+    for s, (_, _, rep) in results.items():
+        if rep is not None and rep.max_lag_rad > math.radians(10.0):
+            print(f"note: the stepper could not follow the {s} reference "
+                  f"(lag up to {math.degrees(rep.max_lag_rad):.1f} deg)")
+    print(f"written: {', '.join(sorted(p.name for p in out.iterdir()))} in {out}/")
+    return 0
+
+
 COMMANDS: dict[str, tuple[Callable, str]] = {
+    "reproduce": (cmd_reproduce, "the paper's PTP comparison end to end (the main job)"),
     "virtual-board": (cmd_virtual_board, "run the host-built firmware on a pty; prints its port"),
     "upload": (cmd_upload, "upload a shaper XML to the board, verified by CRC"),
     "status": (cmd_status, "the board's state, position and active shaper"),
@@ -273,6 +337,13 @@ def build_parser() -> argparse.ArgumentParser:
             p.add_argument("--csv", help="stream these angles [deg] instead, one per 10 ms")
             p.add_argument("--unpaced", action="store_true",
                            help="as fast as acknowledged (a --lockstep virtual board)")
+    p = sub.add_parser("reproduce", help=COMMANDS["reproduce"][1])
+    p.add_argument("--out", default="out", help="output folder (default out/)")
+    p.add_argument("--belt", metavar="FILE", help="belt TOML (default: the paper's belt)")
+    p.add_argument("--modes", choices=("model", "paper"), default="model",
+                   help="design the shapers from the model's modes (default) or the paper's")
+    p.add_argument("--actuator", choices=("stepper", "ideal"), default="stepper",
+                   help="the stepper model (default) or the paper's ideal joint")
     p = sub.add_parser("header", help=COMMANDS["header"][1])
     p.add_argument("-o", "--output", metavar="FILE", help="default: stdout")
     return parser

@@ -42,3 +42,30 @@ def simulation(res, ax=None, label: str | None = None):
         a.grid(True, alpha=0.3)
     ax[-1].set_xlabel("t [s]")
     return ax
+
+
+def ptp(results: dict, ax=None):
+    """The paper's three-panel PTP figure: α, the residual torsion α − ε2, the nutation."""
+    if ax is None:
+        _, ax = plt.subplots(3, 1, sharex=True, figsize=(9, 8))
+    for name, (res, _, _) in results.items():
+        simulation(res, ax, label=name)
+    ax[0].legend()
+    ax[0].set_title("180° point-to-point move on the nonlinear model")
+    return ax
+
+
+def sensitivity(shapers: dict, omegas, xi: float = 0.0, ax=None, omega_rad_s=None):
+    """V(ω) of each shaper, with the design modes marked."""
+    w = np.linspace(0.5, 8.0, 1500) if omega_rad_s is None else omega_rad_s
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 4))
+    for name, s in shapers.items():
+        ax.plot(w, s.sensitivity(w, xi), label=f"{name} ({s.duration_s:.2f} s)")
+    for om in omegas:
+        ax.axvline(om, color="0.6", ls="--", lw=0.8)
+    ax.axhline(0.05, color="0.8", lw=0.8)
+    ax.set(xlabel="ω [rad/s]", ylabel="residual vibration V", ylim=(0, 1.05),
+           title="shaper sensitivity (dashed: design modes, grey: 5 %)")
+    ax.legend()
+    return ax

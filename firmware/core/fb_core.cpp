@@ -329,10 +329,10 @@ void Controller::handle_line(const char* line, size_t n, char* out, size_t cap) 
   }
   Err e = Err::kOk;
   if (strcmp(c, "HELLO") == 0) {
-    double v = 0;
-    if (argc != 2 || !parse_double(argv[1], &v)) {
+    uint32_t v = 0;  // an integer: "HELLO nan" once reached an undefined float→int cast
+    if (argc != 2 || !parse_u32(argv[1], &v)) {
       e = Err::kArgs;
-    } else if (int(v) != kProtocolVersion) {
+    } else if (v != uint32_t(kProtocolVersion)) {
       e = Err::kVersion;
     } else {
       snprintf(out, cap, "OK HELLO %d flyingbelt %s maxtaps=%lu line=%lu chunk=%lu",

@@ -161,6 +161,8 @@ static void test_protocol_faults() {
   Board b(&flash);
   CHECK(b.send("HELLO 1", false).rfind("OK HELLO 1", 0) == 0);
   CHECK(b.send("HELLO 2", false).rfind("ERR 11", 0) == 0);
+  CHECK(b.send("HELLO nan", false).rfind("ERR 4", 0) == 0);  // found by the fuzzer (UB)
+  CHECK(b.send("HELLO 1e99", false).rfind("ERR 4", 0) == 0);
   CHECK(b.send("T 1 10", false).rfind("ERR 1", 0) == 0);  // moving needs a checksum
   CHECK(b.send("T 1 10*00", false).rfind("ERR 1", 0) == 0);
   CHECK(b.send("T 1 10").rfind("ERR 10", 0) == 0);  // not homed yet
