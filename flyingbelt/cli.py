@@ -279,7 +279,48 @@ def cmd_reproduce(args) -> int:
     return 0
 
 
+def cmd_track(args) -> int:
+    import math
+    import os
+
+    import numpy as np
+
+    from flyingbelt.vision.geometry import FisheyeCamera
+    from flyingbelt.vision.monitor import VideoMonitor
+    from flyingbelt.vision.pipeline import frames_from, targets_at_100hz, track_frames
+    from flyingbelt.vision.policy import FollowPolicy
+    from flyingbelt.vision.synthetic import SceneRenderer
+
+    cam = FisheyeCamera(f_px=args.f_px, height_m=args.camera_height,
+                        home_rad=math.radians(args.home))
+    if args.source == "synthetic":
+        scene = SceneRenderer(cam, duration_s=args.duration)
+        frames, fps = scene.frames(), scene.fps
+    else:
+        frames, fps = frames_from(args.source), 10.0
+    policy = FollowPolicy(math.radians(args.threshold), args.idle_delay,
+                          math.radians(args.idle))
+    monitor = VideoMonitor(args.monitor, cam, fps) if args.monitor else None
+    records = track_frames(frames, cam, policy=policy, fps=fps, on_frame=monitor)
+    if monitor is not None:
+        monitor.close()
+    sent = [r for r in records if r.sent is not None]
+    print(f"{len(records)} frames, {len(sent)} angle updates; people seen: "
+          f"{len({v[0] for r in records for v in r.visitors})}")
+    port = args.port or os.environ.get("FLYINGBELT_PORT", "")
+    if port:
+        from flyingbelt.device import BeltClient
+
+        with BeltClient(port) as belt:
+            n = belt.stream(np.degrees(targets_at_100hz(records)), paced=not args.unpaced)
+        print(f"streamed {n} targets at 100 Hz to {port}")
+    if args.monitor:
+        print(f"monitor: {args.monitor}")
+    return 0
+
+
 COMMANDS: dict[str, tuple[Callable, str]] = {
+    "track": (cmd_track, "overhead tracking: visitors -> the belt's angle (synthetic by default)"),
     "reproduce": (cmd_reproduce, "the paper's PTP comparison end to end (the main job)"),
     "virtual-board": (cmd_virtual_board, "run the host-built firmware on a pty; prints its port"),
     "upload": (cmd_upload, "upload a shaper XML to the board, verified by CRC"),
@@ -344,6 +385,19 @@ def build_parser() -> argparse.ArgumentParser:
                    help="design the shapers from the model's modes (default) or the paper's")
     p.add_argument("--actuator", choices=("stepper", "ideal"), default="stepper",
                    help="the stepper model (default) or the paper's ideal joint")
+    p = sub.add_parser("track", help=COMMANDS["track"][1])
+    p.add_argument("--source", default="synthetic",
+                   help="'synthetic', a camera index, a video file or an image folder")
+    p.add_argument("--duration", type=float, default=75.0, help="synthetic scene length [s]")
+    p.add_argument("--f-px", type=float, default=150.0, help="fisheye focal length [px/rad]")
+    p.add_argument("--camera-height", type=float, default=2.5, help="above the floor [m]")
+    p.add_argument("--home", type=float, default=0.0, help="belt's home direction [deg]")
+    p.add_argument("--threshold", type=float, default=2.0, help="resend beyond [deg]")
+    p.add_argument("--idle", type=float, default=0.0, help="idle angle [deg]")
+    p.add_argument("--idle-delay", type=float, default=10.0, help="[s] with nobody")
+    p.add_argument("--monitor", help="write annotated frames: a .avi file or a folder")
+    p.add_argument("--port", help="stream to this board (default: $FLYINGBELT_PORT if set)")
+    p.add_argument("--unpaced", action="store_true", help="for a --lockstep virtual board")
     p = sub.add_parser("header", help=COMMANDS["header"][1])
     p.add_argument("-o", "--output", metavar="FILE", help="default: stdout")
     return parser

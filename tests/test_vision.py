@@ -1,0 +1,147 @@
+"""Vision: fisheye geometry, the tracker through crossings and occlusions, the policy, the
+whole pipeline on a rendered scene with ground truth, the monitor and the 100 Hz stream."""
+
+import math
+
+import numpy as np
+import pytest
+
+from flyingbelt.vision.detect import Detection, HogPeople, Yolo
+from flyingbelt.vision.geometry import FisheyeCamera
+from flyingbelt.vision.pipeline import frames_from, targets_at_100hz, track_frames
+from flyingbelt.vision.policy import FollowPolicy
+from flyingbelt.vision.synthetic import SceneRenderer, Walker
+from flyingbelt.vision.track import Tracker
+
+
+def test_equidistant_projection_closed_form_and_round_trip():
+    cam = FisheyeCamera(f_px=150, height_m=2.5, home_rad=0.3)
+    u, v = cam.to_pixel(0.0, 2.5)  # 45° off the axis: r = f·π/4
+    assert math.hypot(u - cam.cx, v - cam.cy) == pytest.approx(150 * math.pi / 4)
+    rng = np.random.default_rng(0)
+    for a, d in zip(rng.uniform(-3, 3, 50), rng.uniform(0, 6, 50), strict=True):
+        a2, d2 = cam.to_floor(*cam.to_pixel(a, d))
+        assert d2 == pytest.approx(d, abs=1e-9)
+        assert math.remainder(a2 - a, 2 * math.pi) == pytest.approx(0, abs=1e-9)
+
+
+def test_region_of_interest():
+    cam = FisheyeCamera(roi_px=((100, 100), (300, 100), (300, 300), (100, 300)))
+    assert cam.in_roi(200, 200) and not cam.in_roi(50, 200)
+    with pytest.raises(ValueError, match="f_px"):
+        FisheyeCamera(f_px=0)
+
+
+def _walk(p0, p1, n):
+    return [(p0[0] + (p1[0] - p0[0]) * k / (n - 1), p0[1] + (p1[1] - p0[1]) * k / (n - 1))
+            for k in range(n)]
+
+
+def test_tracker_keeps_ids_through_a_crossing_and_an_occlusion():
+    n = 60
+    a, b = _walk((50, 100), (350, 100), n), _walk((350, 110), (50, 110), n)
+    tr = Tracker(0.1)
+    ids_a, ids_b = set(), set()
+    for k in range(n):
+        (xa, ya), (xb, yb) = a[k], b[k]
+        if abs(xa - xb) < 30:  # the blobs merge while they cross
+            dets = [Detection((xa + xb) / 2, (ya + yb) / 2, 80, 40)]
+        elif 40 <= k < 46:  # a passes behind something
+            dets = [Detection(xb, yb, 20, 20)]
+        else:
+            dets = [Detection(xa, ya, 20, 20), Detection(xb, yb, 20, 20)]
+        for t in tr.update(dets):
+            if t.misses == 0 and abs(t.x[0] - xa) < 5 and abs(t.x[1] - ya) < 5:
+                ids_a.add(t.tid)
+            if t.misses == 0 and abs(t.x[0] - xb) < 5 and abs(t.x[1] - yb) < 5:
+                ids_b.add(t.tid)
+    assert len(ids_a) == 1 and len(ids_b) == 1 and ids_a != ids_b
+
+
+def test_policy_nearest_threshold_and_idle():
+    p = FollowPolicy(threshold_rad=math.radians(2), idle_delay_s=5, idle_angle_rad=0.5)
+    assert p.update(0.0, [(1, 1.0, 3.0), (2, -1.0, 1.0)]) == -1.0  # the nearer one
+    assert p.chosen == 2
+    assert p.update(0.1, [(2, -1.0 + math.radians(1), 1.0)]) is None  # below the threshold
+    assert p.update(0.2, [(2, -1.0 + math.radians(3), 1.0)]) == pytest.approx(
+        -1.0 + math.radians(3))
+    assert p.update(3.0, []) is None  # nobody, but not for long: hold
+    assert p.update(5.3, []) == 0.5  # the idle angle after the delay
+    assert p.update(6.0, []) is None  # sent once
+
+
+@pytest.fixture(scope="module")
+def scene_run():
+    walkers = [Walker(1, (-3.0, -1.0), (3.0, 1.2), 3.0, 23.0),
+               Walker(2, (3.0, -1.2), (-3.0, 1.0), 4.0, 24.0),
+               Walker(3, (0.5, 3.0), (0.5, -3.0), 11.0, 40.0, pause=(21.0, 34.0))]
+    cam = FisheyeCamera()
+    scene = SceneRenderer(cam, walkers, duration_s=30.0)
+    return scene, track_frames(scene.frames(), cam, fps=scene.fps)
+
+
+def test_pipeline_faces_the_nearest_visitor(scene_run):
+    scene, recs = scene_run
+    errs = []
+    for r in recs:
+        truth = scene.truth(r.t)
+        if r.t < 5 or not truth:  # the first visitor enters at 3 s; confirmation takes 3 frames
+            continue
+        _, x, y = min(truth, key=lambda p: math.hypot(p[1], p[2]))
+        errs.append(abs(math.degrees(math.remainder(r.target - math.atan2(y, x), 2 * math.pi))))
+    errs = np.array(errs)
+    # the policy resends only beyond a 2° change, so the held angle may lag by up to 2°
+    assert np.mean(errs < 5) >= 0.9 and np.median(errs) < 2.5
+
+
+def test_ids_are_stable_for_each_person(scene_run):
+    scene, recs = scene_run
+    seen: dict[int, set[int]] = {}
+    for r in recs:
+        for tid, _, _, u, v in r.visitors:
+            # the true person under the track, where that is unambiguous (not mid-crossing)
+            d = sorted((math.dist(scene.cam.world_to_pixel(x, y), (u, v)), pid)
+                       for pid, x, y in scene.truth(r.t))
+            if d[0][0] < 10 and (len(d) == 1 or d[1][0] > 30):
+                seen.setdefault(d[0][1], set()).add(tid)
+    assert set(seen) == {1, 2, 3}
+    assert all(len(ids) == 1 for ids in seen.values()), seen
+
+
+def test_monitor_and_stream(scene_run, tmp_path):
+    import cv2
+
+    from flyingbelt.device import BeltClient
+    from flyingbelt.device.virtual import VirtualBoard
+    from flyingbelt.vision.monitor import VideoMonitor, annotate
+
+    scene, recs = scene_run
+    img = annotate(scene.render(12.0), scene.cam, recs[120], [])
+    assert img.shape == (scene.cam.height, scene.cam.width, 3)
+    mon = VideoMonitor(tmp_path / "m.avi", scene.cam)
+    for k in range(5):
+        mon(scene.render(k / 10), recs[k], [])
+    mon.close()
+    assert (tmp_path / "m.avi").stat().st_size > 1000
+    targets = targets_at_100hz(recs)
+    assert len(targets) == pytest.approx(100 * (recs[-1].t - recs[0].t), abs=2)
+    with VirtualBoard(lockstep=True) as vb, BeltClient(vb.port) as belt:
+        belt.home()
+        belt.stream(np.degrees(targets), paced=False)
+        st = belt.status()
+    assert int(st["frames"]) == len(targets) and int(st["gaps"]) == 0
+    assert cv2 is not None
+
+
+def test_detector_backends_and_bad_sources(tmp_path):
+    hog = HogPeople()  # OpenCV 4.x is pinned for this
+    assert hog.detect(np.zeros((240, 320, 3), np.uint8)) == []
+    with pytest.raises(FileNotFoundError, match="weights not found"):
+        Yolo(str(tmp_path / "yolo.pt"))
+    with pytest.raises(FileNotFoundError, match="video not found"):
+        next(frames_from(str(tmp_path / "none.mp4")))
+    (tmp_path / "imgs").mkdir()
+    with pytest.raises(ValueError, match="no images"):
+        next(frames_from(str(tmp_path / "imgs")))
+    with pytest.raises(ValueError, match="not an image"):
+        track_frames([(0.0, np.zeros(5))], FisheyeCamera())
