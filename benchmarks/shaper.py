@@ -8,12 +8,11 @@ Run: .venv/bin/python benchmarks/shaper.py
 """
 
 import math
-import statistics
-import time
 import warnings
 
 import cvxpy as cp
 import numpy as np
+from timing import median_time
 
 from flyingbelt.shaping import design, paper_modes, smoothed_length
 from flyingbelt.shaping.conditions import equality_system
@@ -50,15 +49,6 @@ def cvxpy_design(modes, ts, s_f):
     h = cp.Variable(n)
     solve(cp.Problem(cp.Minimize(cp.sum_squares(h)), [A @ h == b, h >= 0]), cp.OSQP)
     return hi, np.asarray(h.value)
-
-
-def median_time(f, runs=5):
-    times, out = [], None
-    for _ in range(runs):
-        t0 = time.perf_counter()
-        out = f()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), out
 
 
 def main() -> None:

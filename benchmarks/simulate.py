@@ -4,10 +4,8 @@ Baseline in the same process: the linear model's forced response on the same tim
 Run: .venv/bin/python benchmarks/simulate.py
 """
 
-import statistics
-import time
-
 import numpy as np
+from timing import median_time
 
 from flyingbelt import load_belt
 from flyingbelt.model.linear import linearize
@@ -16,22 +14,13 @@ from flyingbelt.model.simulate import simulate
 from flyingbelt.units import DEG
 
 
-def timed(f, n=5):
-    times = []
-    for _ in range(n):
-        t0 = time.perf_counter()
-        out = f()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), out
-
-
 def main() -> None:
     belt = load_belt()
     motion = ramp(0.0, np.pi, 60 * DEG)
     simulate(belt, motion, 1.0)  # compile / load the generated code first
     lin = linearize(belt)
-    t_nl, res = timed(lambda: simulate(belt, motion, 60.0, rtol=1e-9))
-    t_lin, _ = timed(lambda: lin.step(res.t, res.alpha[0]))
+    t_nl, res = median_time(lambda: simulate(belt, motion, 60.0, rtol=1e-9))
+    t_lin, _ = median_time(lambda: lin.step(res.t, res.alpha[0]))
     after = res.t >= 3.0
     e = res.energy_J[after]
     print(f"nonlinear 60 s scenario, rtol 1e-9: {t_nl:.3f} s (median of 5), "

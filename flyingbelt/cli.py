@@ -280,42 +280,64 @@ def cmd_reproduce(args) -> int:
 
 
 def cmd_track(args) -> int:
-    import math
     import os
+    import warnings
 
     import numpy as np
 
-    from flyingbelt.vision.geometry import FisheyeCamera
+    from flyingbelt.vision.config import load_config, write_track_log
     from flyingbelt.vision.monitor import VideoMonitor
     from flyingbelt.vision.pipeline import frames_from, targets_at_100hz, track_frames
-    from flyingbelt.vision.policy import FollowPolicy
     from flyingbelt.vision.synthetic import SceneRenderer
 
-    cam = FisheyeCamera(f_px=args.f_px, height_m=args.camera_height,
-                        home_rad=math.radians(args.home))
+    center = None
+    if args.center:
+        try:
+            center = [float(v) for v in args.center.split(",")]
+        except ValueError:
+            raise ValueError(f"--center must be X,Y pixels, got {args.center!r}") from None
+    cfg = load_config(args.config, center=center, home_deg=args.home_deg,
+                      threshold_deg=args.threshold, idle_deg=args.idle,
+                      idle_delay_s=args.idle_delay)
     if args.source == "synthetic":
-        scene = SceneRenderer(cam, duration_s=args.duration)
+        scene = SceneRenderer(cfg.camera, duration_s=args.duration)
         frames, fps = scene.frames(), scene.fps
     else:
         frames, fps = frames_from(args.source), 10.0
-    policy = FollowPolicy(math.radians(args.threshold), args.idle_delay,
-                          math.radians(args.idle))
-    monitor = VideoMonitor(args.monitor, cam, fps) if args.monitor else None
-    records = track_frames(frames, cam, policy=policy, fps=fps, on_frame=monitor)
+    monitor = VideoMonitor(args.monitor, cfg.camera, fps) if args.monitor else None
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        records = track_frames(frames, cfg.camera, policy=cfg.policy(), fps=fps,
+                               on_frame=monitor)
+    for w in caught:
+        print(f"warning: {w.message}", file=sys.stderr)
     if monitor is not None:
         monitor.close()
+    if args.log:
+        write_track_log(args.log, records)
     sent = [r for r in records if r.sent is not None]
     print(f"{len(records)} frames, {len(sent)} angle updates; people seen: "
           f"{len({v[0] for r in records for v in r.visitors})}")
+    targets = np.degrees(targets_at_100hz(records))
     port = args.port or os.environ.get("FLYINGBELT_PORT", "")
-    if port:
-        from flyingbelt.device import BeltClient
+    from flyingbelt.device import BeltClient
 
+    if port:
         with BeltClient(port) as belt:
-            n = belt.stream(np.degrees(targets_at_100hz(records)), paced=not args.unpaced)
+            n = belt.stream(targets)
         print(f"streamed {n} targets at 100 Hz to {port}")
-    if args.monitor:
-        print(f"monitor: {args.monitor}")
+    else:  # the default device: a virtual board, one tick per target
+        from flyingbelt.device.virtual import VirtualBoard
+
+        with VirtualBoard(lockstep=True) as vb, BeltClient(vb.port) as belt:
+            belt.home()
+            n = belt.stream(targets, paced=False)
+            st = belt.status()
+        print(f"streamed {n} targets to a virtual board: {st['frames']} frames, "
+              f"{st['gaps']} gaps, final position {st['pos']} steps")
+    for label, path in (("monitor", args.monitor), ("log", args.log)):
+        if path:
+            print(f"{label}: {path}")
     return 0
 
 
@@ -387,17 +409,18 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the stepper model (default) or the paper's ideal joint")
     p = sub.add_parser("track", help=COMMANDS["track"][1])
     p.add_argument("--source", default="synthetic",
-                   help="'synthetic', a camera index, a video file or an image folder")
+                   help="'synthetic' (default), a camera index, a video file or an image folder")
+    p.add_argument("--config", metavar="TOML", help="vision.toml (see data/vision.toml)")
+    p.add_argument("--center", metavar="X,Y", help="the belt's centre in the image [px]")
+    p.add_argument("--home-deg", type=float, help="the belt's home direction [deg]")
+    p.add_argument("--threshold", type=float, help="resend beyond this change [deg]")
+    p.add_argument("--idle", type=float, help="idle angle [deg]")
+    p.add_argument("--idle-delay", type=float, help="seconds with nobody before idling")
     p.add_argument("--duration", type=float, default=75.0, help="synthetic scene length [s]")
-    p.add_argument("--f-px", type=float, default=150.0, help="fisheye focal length [px/rad]")
-    p.add_argument("--camera-height", type=float, default=2.5, help="above the floor [m]")
-    p.add_argument("--home", type=float, default=0.0, help="belt's home direction [deg]")
-    p.add_argument("--threshold", type=float, default=2.0, help="resend beyond [deg]")
-    p.add_argument("--idle", type=float, default=0.0, help="idle angle [deg]")
-    p.add_argument("--idle-delay", type=float, default=10.0, help="[s] with nobody")
-    p.add_argument("--monitor", help="write annotated frames: a .avi file or a folder")
-    p.add_argument("--port", help="stream to this board (default: $FLYINGBELT_PORT if set)")
-    p.add_argument("--unpaced", action="store_true", help="for a --lockstep virtual board")
+    p.add_argument("--monitor", help="annotated frames: a video file (.avi/.mp4) or a folder")
+    p.add_argument("--log", metavar="CSV", help="t,angle_deg,visitor_id per frame")
+    p.add_argument("--port", help="stream to this board (default: $FLYINGBELT_PORT, else a "
+                   "virtual board)")
     p = sub.add_parser("header", help=COMMANDS["header"][1])
     p.add_argument("-o", "--output", metavar="FILE", help="default: stdout")
     return parser

@@ -68,7 +68,7 @@ def test_small_moves_agree_with_linear_model(paper, kappa_deg):
 
     belt = paper.replace(kappa_rad=kappa_deg * DEG)
     lin = linearize(belt)
-    a = 0.2 * DEG
+    a = 1.0 * DEG  # the "small move (≤ 1°)"; the difference grows as a²
     r = simulate(belt, ramp(0.0, a, a / 3.0), 20.0)
     y = lin.step(r.t, r.alpha[0])
     for name, nl in (("epsilon2", r.epsilon2 - lin.eq.epsilon2),

@@ -82,16 +82,20 @@ def scene_run():
 
 def test_pipeline_faces_the_nearest_visitor(scene_run):
     scene, recs = scene_run
-    errs = []
+    errs, dist = [], []
     for r in recs:
         truth = scene.truth(r.t)
         if r.t < 5 or not truth:  # the first visitor enters at 3 s; confirmation takes 3 frames
             continue
         _, x, y = min(truth, key=lambda p: math.hypot(p[1], p[2]))
         errs.append(abs(math.degrees(math.remainder(r.target - math.atan2(y, x), 2 * math.pi))))
-    errs = np.array(errs)
+        dist.append(math.hypot(x, y))
+    errs, dist = np.array(errs), np.array(dist)
     # the policy resends only beyond a 2° change, so the held angle may lag by up to 2°
     assert np.mean(errs < 5) >= 0.9 and np.median(errs) < 2.5
+    # a visitor walking right under the belt (< 0.5 m) turns through 180° in a fraction of a
+    # second; away from it the error stays within the 3° rms
+    assert np.sqrt(np.mean(errs[dist > 0.5] ** 2)) <= 3.0
 
 
 def test_ids_are_stable_for_each_person(scene_run):
@@ -143,5 +147,40 @@ def test_detector_backends_and_bad_sources(tmp_path):
     (tmp_path / "imgs").mkdir()
     with pytest.raises(ValueError, match="no images"):
         next(frames_from(str(tmp_path / "imgs")))
-    with pytest.raises(ValueError, match="not an image"):
-        track_frames([(0.0, np.zeros(5))], FisheyeCamera())
+    from flyingbelt.vision.pipeline import VisionWarning
+
+    good = np.zeros((48, 64, 3), np.uint8)
+    with pytest.warns(VisionWarning, match="corrupt"):
+        recs = track_frames([(0.0, good), (0.1, np.zeros(5)), (0.2, None),
+                             (0.3, np.zeros((10, 10, 3), np.uint8)), (0.4, good)],
+                            FisheyeCamera(width=64, height=48))
+    assert len(recs) == 5 and recs[1].sent is None and recs[1].target == recs[0].target
+
+
+def test_idle_return_happens_on_time():
+    # one visitor leaves the view at 12 s; the belt goes to the idle angle 10 s later
+    cam = FisheyeCamera()
+    scene = SceneRenderer(cam, [Walker(1, (-2.0, 1.0), (6.0, 1.0), 3.0, 12.0)], duration_s=25.0)
+    policy = FollowPolicy(idle_delay_s=5.0, idle_angle_rad=math.radians(30))
+    recs = track_frames(scene.frames(), cam, policy=policy, fps=scene.fps)
+    last_seen = max(r.t for r in recs if r.visitors)
+    idle = [r.t for r in recs if r.sent is not None and r.chosen is None and r.t > 5]
+    assert idle and idle[0] == pytest.approx(last_seen + 5.0, abs=0.15)
+    assert recs[-1].target == pytest.approx(math.radians(30))
+
+
+def test_cli_track_writes_the_log(tmp_path, capsys):
+    from flyingbelt.cli import main
+
+    log = tmp_path / "track.csv"
+    assert main(["track", "--duration", "8", "--log", str(log), "--config",
+                 "data/vision.toml", "--center", "320,240"]) == 0
+    lines = log.read_text().splitlines()
+    assert lines[0] == "t,angle_deg,visitor_id" and len(lines) == 81
+    assert "virtual board" in capsys.readouterr().out
+    assert main(["track", "--source", str(tmp_path / "missing.mp4")]) == 2
+    assert "video not found" in capsys.readouterr().err
+    bad = tmp_path / "v.toml"
+    bad.write_text("[camera]\nfocal = 3\n")
+    assert main(["track", "--config", str(bad)]) == 2
+    assert "unknown key(s) ['focal']" in capsys.readouterr().err

@@ -1,9 +1,10 @@
 """The overhead fisheye camera: equidistant projection r = f·θ, looking straight down.
 
-The camera hangs ``height_m`` above the floor on the belt's axis; the image centre (cx, cy) is
-the belt's centre and ``home_rad`` the belt's home direction in the image (measured from the
-image +x axis towards +y). A floor point at distance d from the axis and azimuth φ appears at
-r = f·atan(d / H) from the centre, at the angle φ.
+The camera hangs ``height_m`` above the floor on the belt's axis; (cx, cy) is the belt's
+centre in the image and ``home_rad`` the belt's home direction. Angles are counter-clockwise
+in the image as displayed (x right, y down): φ = atan2(−(y − cy), x − cx), minus the home
+direction. A floor point at distance d from the axis appears at r = f·atan(d / H) from the
+centre.
 """
 
 from __future__ import annotations
@@ -39,17 +40,17 @@ class FisheyeCamera:
         """Pixel → (angle around the belt from home [rad], floor distance from the axis [m])."""
         dx, dy = u - self.cx, v - self.cy
         theta = min(math.hypot(dx, dy) / self.f_px, math.pi / 2 - 1e-6)
-        angle = math.atan2(dy, dx) - self.home_rad
+        angle = math.atan2(-dy, dx) - self.home_rad  # counter-clockwise as displayed
         return math.atan2(math.sin(angle), math.cos(angle)), self.height_m * math.tan(theta)
 
     def to_pixel(self, angle_rad: float, distance_m: float) -> tuple[float, float]:
         """(angle from home, floor distance) → pixel; the inverse of ``to_floor``."""
         r = self.f_px * math.atan2(distance_m, self.height_m)
         a = angle_rad + self.home_rad
-        return self.cx + r * math.cos(a), self.cy + r * math.sin(a)
+        return self.cx + r * math.cos(a), self.cy - r * math.sin(a)
 
     def world_to_pixel(self, x_m: float, y_m: float) -> tuple[float, float]:
-        """Floor coordinates (x along home, y at +90°) → pixel."""
+        """Floor coordinates (x along home, y 90° counter-clockwise from it) → pixel."""
         return self.to_pixel(math.atan2(y_m, x_m), math.hypot(x_m, y_m))
 
     def in_roi(self, u: float, v: float) -> bool:

@@ -26,7 +26,7 @@ def annotate(frame: np.ndarray, camera: FisheyeCamera, record, tracks) -> np.nda
         cv2.putText(img, str(tr.tid), (u + 14, v), cv2.FONT_HERSHEY_SIMPLEX, 0.45, color, 1)
     if record.target is not None:
         a = record.target + camera.home_rad
-        end = (int(c[0] + 60 * math.cos(a)), int(c[1] + 60 * math.sin(a)))
+        end = (int(c[0] + 60 * math.cos(a)), int(c[1] - 60 * math.sin(a)))
         cv2.arrowedLine(img, c, end, (0, 0, 255), 2)
         cv2.putText(img, f"{math.degrees(record.target):+.1f} deg", (8, 20),
                     cv2.FONT_HERSHEY_SIMPLEX, 0.55, (0, 0, 255), 1)
@@ -51,7 +51,8 @@ class VideoMonitor:
             cv2.imwrite(str(self.path / f"frame_{self.count:05d}.png"), img)
         else:
             if self.writer is None:
-                self.writer = cv2.VideoWriter(str(self.path), cv2.VideoWriter_fourcc(*"MJPG"),
+                codec = "mp4v" if self.path.suffix.lower() == ".mp4" else "MJPG"
+                self.writer = cv2.VideoWriter(str(self.path), cv2.VideoWriter_fourcc(*codec),
                                               self.fps, (img.shape[1], img.shape[0]))
             self.writer.write(img)
         self.count += 1

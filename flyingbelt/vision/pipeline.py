@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -13,6 +14,10 @@ from flyingbelt.vision.detect import BackgroundSubtraction
 from flyingbelt.vision.geometry import FisheyeCamera
 from flyingbelt.vision.policy import FollowPolicy
 from flyingbelt.vision.track import Tracker
+
+
+class VisionWarning(UserWarning):
+    """A frame was skipped or a source misbehaved; the belt keeps its last target."""
 
 
 @dataclass(frozen=True)
@@ -64,9 +69,18 @@ def track_frames(frames: Iterable[tuple[float, np.ndarray]], camera: FisheyeCame
     policy = policy or FollowPolicy()
     out: list[FrameRecord] = []
     target = None
+    shape = None
     for t, frame in frames:
-        if frame is None or frame.ndim not in (2, 3):
-            raise ValueError(f"frame at t = {t} is not an image")
+        ok = isinstance(frame, np.ndarray) and frame.ndim in (2, 3) and frame.size > 0
+        if ok and shape is not None and frame.shape != shape:
+            ok = False
+        if not ok:
+            warnings.warn(VisionWarning(f"frame at t = {t:.2f} s is corrupt "
+                                        f"({getattr(frame, 'shape', type(frame).__name__)}); "
+                                        "skipped, the belt keeps its target"), stacklevel=2)
+            out.append(FrameRecord(t, [], policy.chosen, None, target))
+            continue
+        shape = frame.shape
         tracks = tracker.update(detector.detect(frame))
         visitors = []
         for tr in tracks:

@@ -86,7 +86,7 @@ class SceneRenderer:
             scale = self.cam.f_px * self.cam.height_m / (self.cam.height_m**2 + d**2)
             a = max(4, int(w.radius_m * scale * 1.3))
             b = max(3, int(w.radius_m * scale * 0.8))
-            ang = math.degrees(math.atan2(v - self.cam.cy, u - self.cam.cx))
+            ang = math.degrees(math.atan2(v - self.cam.cy, u - self.cam.cx))  # image axes
             shadow = img.copy()
             cv2.ellipse(shadow, (int(u + 0.6 * a), int(v + 0.6 * a)), (a, b), ang, 0, 360,
                         (0, 0, 0), -1)

@@ -31,7 +31,7 @@ class Track:
 
 class Tracker:
     def __init__(self, dt_s: float, gate_px: float = 45.0, max_misses: int = 30,
-                 n_init: int = 3, high_score: float = 0.5, accel_px_s2: float = 40.0,
+                 n_init: int = 3, high_score: float = 0.5, accel_px_s2: float = 150.0,
                  meas_px: float = 3.0) -> None:
         self.dt, self.gate, self.max_misses, self.n_init = dt_s, gate_px, max_misses, n_init
         self.high = high_score
