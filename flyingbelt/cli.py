@@ -258,6 +258,7 @@ def cmd_reproduce(args) -> int:
                       modes.omega)
     plt.savefig(out / "sensitivity.png", dpi=110, bbox_inches="tight")
     plt.close("all")
+    firmware = _firmware_check(shapers["h2"], out)
     bar.update(1)
     bar.close()
     print(f"\nbelt {belt.name}: modes " + ", ".join(f"{m.name} {m.omega:.4f}" for m in lin.modes)
@@ -275,8 +276,35 @@ def cmd_reproduce(args) -> int:
         if rep is not None and rep.max_lag_rad > math.radians(10.0):
             print(f"note: the stepper could not follow the {s} reference "
                   f"(lag up to {math.degrees(rep.max_lag_rad):.1f} deg)")
+    print(firmware)
     print(f"written: {', '.join(sorted(p.name for p in out.iterdir()))} in {out}/")
     return 0
+
+
+def _firmware_check(shaper, out) -> str:
+    """The simulated ESP32 (the virtual board): upload the H2 shaper, home, stream the 180° move
+    at 100 Hz, and compare the firmware's shaped command with the Python shaper's."""
+    import numpy as np
+
+    from flyingbelt.device import BeltClient
+    from flyingbelt.device.client import angles_for_move
+    from flyingbelt.device.virtual import VirtualBoard
+
+    trace = out / "firmware_trace.csv"
+    try:
+        with VirtualBoard(lockstep=True, trace=trace) as vb, BeltClient(vb.port) as belt:
+            crc = belt.upload(shaper)
+            belt.home()
+            angles = angles_for_move(0.0, 180.0, hold_s=8.0)
+            belt.stream(angles, paced=False)
+            st = belt.status()
+    except (RuntimeError, OSError) as e:
+        return f"firmware check skipped: the virtual board could not run ({e})"
+    rows = np.genfromtxt(trace, delimiter=",", names=True)[-len(angles):]
+    expected = shaper.filter(rows["target_steps"], initial=0.0)
+    diff = float(np.max(np.abs(rows["shaped_steps"] - expected)))
+    return (f"simulated ESP32 (virtual board): shaper crc32 {crc:08x} verified, {st['frames']} "
+            f"frames, {st['gaps']} gaps; firmware FIR vs Python shaper: max {diff:.4f} steps")
 
 
 def cmd_track(args) -> int:

@@ -31,7 +31,7 @@ def test_reproduce_writes_every_output(tmp_path, capsys):
     assert main(["reproduce", "--out", str(tmp_path)]) == 0
     names = {p.name for p in tmp_path.iterdir()}
     assert names == {"table.md", "table.csv", "ptp.png", "frf.png", "sensitivity.png",
-                     "shaper.xml"}
+                     "shaper.xml", "firmware_trace.csv"}
     with open(tmp_path / "table.csv") as f:
         rows = list(csv.DictReader(f))
     assert list(rows[0]) == ["strategy", "torsion_pkpk_deg", "torsion_rms_deg",
@@ -42,4 +42,7 @@ def test_reproduce_writes_every_output(tmp_path, capsys):
     # shaping beats constant velocity, and the constant-velocity move takes 180/60 = 3 s
     assert float(by["h2"]["torsion_pkpk_deg"]) < float(by["constant_velocity"]["torsion_pkpk_deg"])
     assert float(by["constant_velocity"]["actuator_transit_s"]) == pytest.approx(3.0, abs=0.15)
-    assert "(57.2)" in capsys.readouterr().out  # the paper's column beside ours
+    out = capsys.readouterr().out
+    assert "(57.2)" in out  # the paper's column beside ours
+    diff = float(out.split("firmware FIR vs Python shaper: max ")[1].split()[0])
+    assert diff < 0.5  # the simulated ESP32 shapes as the package does, within half a step
