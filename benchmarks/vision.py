@@ -4,8 +4,11 @@ detector alone in the same process. Run: .venv/bin/python benchmarks/vision.py
 """
 
 import itertools
+import math
 import statistics
 import time
+
+import numpy as np
 
 from flyingbelt.vision.detect import BackgroundSubtraction
 from flyingbelt.vision.geometry import FisheyeCamera
@@ -36,6 +39,20 @@ def main() -> None:
           f"detector alone {fps_det:.0f} fps (ratio {fps_det / fps:.2f})")
     print(f"frame -> command latency: {1e3 * statistics.median(latency):.1f} ms per frame "
           "(median; target <= 20 ms)")
+    records = track_frames(frames, cam, fps=scene.fps)
+    errs, dist = [], []
+    for r in records:
+        people = scene.truth(r.t)
+        if r.t < 5 or not people:
+            continue
+        _, x, y = min(people, key=lambda p: math.hypot(p[1], p[2]))
+        errs.append(abs(math.degrees(math.remainder(r.target - math.atan2(y, x), 2 * math.pi))))
+        dist.append(math.hypot(x, y))
+    errs, dist = np.array(errs), np.array(dist)
+    print(f"accuracy on the 30 s scene: within 5 deg in {100 * np.mean(errs < 5):.1f} % of frames;"
+          f" rms {np.sqrt(np.mean(errs**2)):.2f} deg over all frames, "
+          f"{np.sqrt(np.mean(errs[dist > 0.5] ** 2)):.2f} deg where the nearest visitor is > 0.5 m"
+          " from the belt's axis")
 
 
 if __name__ == "__main__":
