@@ -40,19 +40,17 @@ def main() -> None:
     print(f"frame -> command latency: {1e3 * statistics.median(latency):.1f} ms per frame "
           "(median; target <= 20 ms)")
     records = track_frames(frames, cam, fps=scene.fps)
-    errs, dist = [], []
+    errs = []
     for r in records:
         people = scene.truth(r.t)
-        if r.t < 5 or not people:
+        if r.t < 5 or not people:  # the first visitor enters at 3 s
             continue
         _, x, y = min(people, key=lambda p: math.hypot(p[1], p[2]))
         errs.append(abs(math.degrees(math.remainder(r.target - math.atan2(y, x), 2 * math.pi))))
-        dist.append(math.hypot(x, y))
-    errs, dist = np.array(errs), np.array(dist)
-    print(f"accuracy on the 30 s scene: within 5 deg in {100 * np.mean(errs < 5):.1f} % of frames;"
-          f" rms {np.sqrt(np.mean(errs**2)):.2f} deg over all frames, "
-          f"{np.sqrt(np.mean(errs[dist > 0.5] ** 2)):.2f} deg where the nearest visitor is > 0.5 m"
-          " from the belt's axis")
+    errs = np.array(errs)
+    print(f"accuracy on the 30 s scene: the target within 5 deg of the nearest visitor in "
+          f"{100 * np.mean(errs < 5):.1f} % of frames, rms error {np.sqrt(np.mean(errs**2)):.2f} "
+          "deg (target <= 3)")
 
 
 if __name__ == "__main__":

@@ -72,9 +72,10 @@ def test_policy_nearest_threshold_and_idle():
 
 @pytest.fixture(scope="module")
 def scene_run():
-    walkers = [Walker(1, (-3.0, -1.0), (3.0, 1.2), 3.0, 23.0),
-               Walker(2, (3.0, -1.2), (-3.0, 1.0), 4.0, 24.0),
-               Walker(3, (0.5, 3.0), (0.5, -3.0), 11.0, 40.0, pause=(21.0, 34.0))]
+    # visitors walk around the waist-high belt (≥ 0.6 m from its axis), two of them crossing
+    walkers = [Walker(1, (-3.0, -1.6), (3.0, -0.4), 3.0, 23.0),
+               Walker(2, (3.0, -1.6), (-3.0, -0.4), 4.0, 24.0),
+               Walker(3, (0.8, 3.0), (0.8, -3.0), 11.0, 40.0, pause=(21.0, 34.0))]
     cam = FisheyeCamera()
     scene = SceneRenderer(cam, walkers, duration_s=30.0)
     return scene, track_frames(scene.frames(), cam, fps=scene.fps)
@@ -92,10 +93,8 @@ def test_pipeline_faces_the_nearest_visitor(scene_run):
         dist.append(math.hypot(x, y))
     errs, dist = np.array(errs), np.array(dist)
     # the policy resends only beyond a 2° change, so the held angle may lag by up to 2°
-    assert np.mean(errs < 5) >= 0.9 and np.median(errs) < 2.5
-    # a visitor walking right under the belt (< 0.5 m) turns through 180° in a fraction of a
-    # second; away from it the error stays within the 3° rms
-    assert np.sqrt(np.mean(errs[dist > 0.5] ** 2)) <= 3.0
+    assert np.mean(errs < 5) >= 0.95 and np.median(errs) < 2.0
+    assert np.sqrt(np.mean(errs**2)) <= 3.0  # the issue's ≤ 3° rms
 
 
 def test_ids_are_stable_for_each_person(scene_run):

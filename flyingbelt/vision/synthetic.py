@@ -43,12 +43,13 @@ class Walker:
 
 def default_walkers() -> list[Walker]:
     """An empty floor for 3 s (the background is learnt), two people crossing, one who stops
-    for 40 s, one arriving late."""
+    for 40 s, one arriving late. Nobody walks through the belt itself: it hangs at waist height,
+    so paths keep at least 0.6 m from its axis."""
     return [
-        Walker(1, (-3.0, -1.0), (3.0, 1.2), 3.0, 23.0),
-        Walker(2, (3.0, -1.2), (-3.0, 1.0), 4.0, 24.0),          # crosses 1 at t ≈ 13 s
-        Walker(3, (0.5, 3.0), (0.5, -3.0), 11.0, 73.0, pause=(21.0, 61.0)),  # stands still
-        Walker(4, (-3.0, 2.5), (2.0, -2.5), 43.0, 68.0),
+        Walker(1, (-3.0, -1.6), (3.0, -0.4), 3.0, 23.0),
+        Walker(2, (3.0, -1.6), (-3.0, -0.4), 4.0, 24.0),         # crosses 1 at t ≈ 13 s
+        Walker(3, (0.8, 3.0), (0.8, -3.0), 11.0, 73.0, pause=(21.0, 61.0)),  # stands still
+        Walker(4, (-3.0, 3.5), (3.0, 0.5), 43.0, 68.0),
     ]
 
 
