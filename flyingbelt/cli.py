@@ -284,11 +284,9 @@ def cmd_reproduce(args) -> int:
 def _firmware_check(shaper, out) -> str:
     """The simulated ESP32 (the virtual board): upload the H2 shaper, home, stream the 180° move
     at 100 Hz, and compare the firmware's shaped command with the Python shaper's."""
-    import numpy as np
-
     from flyingbelt.device import BeltClient
     from flyingbelt.device.client import angles_for_move
-    from flyingbelt.device.virtual import VirtualBoard
+    from flyingbelt.device.virtual import VirtualBoard, firmware_vs_shaper
 
     trace = out / "firmware_trace.csv"
     try:
@@ -300,9 +298,7 @@ def _firmware_check(shaper, out) -> str:
             st = belt.status()
     except (RuntimeError, OSError) as e:
         return f"firmware check skipped: the virtual board could not run ({e})"
-    rows = np.genfromtxt(trace, delimiter=",", names=True)[-len(angles):]
-    expected = shaper.filter(rows["target_steps"], initial=0.0)
-    diff = float(np.max(np.abs(rows["shaped_steps"] - expected)))
+    _, _, diff = firmware_vs_shaper(trace, shaper, len(angles))
     return (f"simulated ESP32 (virtual board): shaper crc32 {crc:08x} verified, {st['frames']} "
             f"frames, {st['gaps']} gaps; firmware FIR vs Python shaper: max {diff:.4f} steps")
 

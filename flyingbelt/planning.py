@@ -84,10 +84,6 @@ class StepperReport:
     speed_limited_s: float
     accel_limited_s: float
 
-    @property
-    def followed(self) -> bool:
-        return self.speed_limited_s == 0 and self.accel_limited_s == 0
-
 
 @numba.njit(cache=True)
 def _track(target, step, v_max, a_max, dt):

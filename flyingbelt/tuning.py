@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from flyingbelt.planning import shaped_reference
 from flyingbelt.shaping import Shaper
 
 
@@ -30,8 +31,9 @@ def shaped_move(lin, shaper: Shaper | None, move_rad: float, t_end_s: float | No
     dt = shaper.ts_s if shaper is not None else ts_s
     end = 0.0 if shaper is None else shaper.duration_s
     t_end = t_end_s if t_end_s is not None else end + 20.0
-    t = np.arange(0.0, t_end + dt / 2, dt)
-    u = np.full(t.size, move_rad)
-    u[0] = 0.0  # the target jumps just after t = 0
-    alpha = u if shaper is None else shaper.filter(u, initial=0.0)
+    if shaper is None:
+        t = np.arange(0.0, t_end + dt / 2, dt)
+        alpha = np.where(t > 0, move_rad, 0.0)  # the target jumps just after t = 0
+    else:
+        t, alpha = shaped_reference(shaper, move_rad, t_end)
     return ShapedMove(t, alpha, lin.step(t, alpha), end + dt)

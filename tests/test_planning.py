@@ -28,7 +28,7 @@ def test_constant_velocity_profile():
     m = constant_velocity(math.pi, 60 * DEG)
     a = m(np.array([0.0, 1.5, 3.0, 4.0]))
     assert a[0] == pytest.approx([0, math.pi / 2, math.pi, math.pi])
-    assert m.jumps == (0.0, 3.0) or m.jumps == (3.0,)
+    assert m.jumps == (0.0, 3.0)  # the velocity jumps where the move starts and stops
 
 
 def test_s_curve_respects_its_limits_and_arrives():

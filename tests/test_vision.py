@@ -112,8 +112,6 @@ def test_ids_are_stable_for_each_person(scene_run):
 
 
 def test_monitor_and_stream(scene_run, tmp_path):
-    import cv2
-
     from flyingbelt.device import BeltClient
     from flyingbelt.device.virtual import VirtualBoard
     from flyingbelt.vision.monitor import VideoMonitor, annotate
@@ -133,7 +131,6 @@ def test_monitor_and_stream(scene_run, tmp_path):
         belt.stream(np.degrees(targets), paced=False)
         st = belt.status()
     assert int(st["frames"]) == len(targets) and int(st["gaps"]) == 0
-    assert cv2 is not None
 
 
 def test_detector_backends_and_bad_sources(tmp_path):

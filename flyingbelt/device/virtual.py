@@ -77,3 +77,13 @@ class VirtualBoard:
 
     def __exit__(self, *exc) -> None:
         self.stop()
+
+
+def firmware_vs_shaper(trace: str | Path, shaper, n_frames: int):
+    """The last ``n_frames`` ticks of a ``--trace`` file, the Python shaper's output on the
+    same limiter steps, and their largest difference [steps]."""
+    import numpy as np
+
+    rows = np.genfromtxt(trace, delimiter=",", names=True)[-n_frames:]
+    expected = shaper.filter(rows["target_steps"], initial=0.0)
+    return rows, expected, float(np.max(np.abs(rows["shaped_steps"] - expected)))

@@ -98,7 +98,6 @@ class FeasibilityLP:
         self.h.passModel(lp)
         self.h.setOptionValue("presolve", "off")  # warm starts between lengths are the speed
         self.n = n_cols
-        self.solves = 0
 
     def set_length(self, n: int) -> None:
         lo, hi = sorted((self.n, n))
@@ -113,7 +112,6 @@ class FeasibilityLP:
         """The polished vertex for length n, or None if infeasible."""
         self.set_length(n)
         self.h.run()
-        self.solves += 1
         if self.h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
             return None
         h = np.asarray(self.h.getSolution().col_value)[:n]
