@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from collections.abc import Callable
 
@@ -55,12 +56,31 @@ def _design_modes(args):
     return ModalSet.from_arrays(args.omega, xi, order=ORDERS[args.order or "zvd"])
 
 
+def _swing_named(modes):
+    """The modes, with the lowest one named "swing" if none is (``--omega`` gives no names)."""
+    from flyingbelt.modes import ModalSet, Mode
+
+    if any(m.name.startswith("swing") for m in modes):
+        return modes
+    first = modes[0]
+    return ModalSet((Mode(first.omega, first.xi, "swing", first.band, first.order),
+                     *list(modes)[1:]))
+
+
 def cmd_design(args) -> int:
     from flyingbelt.shaping import design, design_time_optimal
     from flyingbelt.shaping.coeffs import save_xml
+    from flyingbelt.shaping.turns import design_for_turns, swing_omegas, worst_turn_residual
+    from flyingbelt.units import DEG
 
+    worst = None
     modes = _design_modes(args)
-    if args.time_optimal:
+    if args.max_turn is not None:
+        shaper = design_for_turns(_swing_named(modes), args.ts, args.sf,
+                                  args.max_turn * DEG, time_optimal=args.time_optimal)
+        modes = shaper.modes  # the turn nodes are conditions of the shaper too
+        worst = worst_turn_residual(shaper, swing_omegas(modes), args.max_turn * DEG)
+    elif args.time_optimal:
         shaper = design_time_optimal(modes, args.ts)
     else:
         shaper = design(modes, args.ts, args.sf, use_bands=args.bands)
@@ -72,7 +92,7 @@ def cmd_design(args) -> int:
                           "s_f": shaper.s_f, "duration_s": shaper.duration_s,
                           "h2_norm_sq": shaper.h2_norm_sq,
                           "residual": dict(zip([m.name for m in modes], residual, strict=True)),
-                          "taps": shaper.taps.tolist()}))
+                          "turn_residual": worst, "taps": shaper.taps.tolist()}))
         return 0
     print(f"{shaper.kind} shaper, Ts = {1e3 * shaper.ts_s:g} ms, s_f = {shaper.s_f}")
     print(f"  n_min = {shaper.n_min} taps ({(shaper.n_min - 1) * shaper.ts_s:.2f} s), "
@@ -82,6 +102,9 @@ def cmd_design(args) -> int:
         lo, hi = shaper.band(m.omega, m.xi)
         print(f"  {m.name:<10} omega {m.omega:.4f} rad/s, xi {m.xi:.4f}: residual {v:.2e}, "
               f"residual <= 5 % for {lo:.3f}..{hi:.3f} rad/s")
+    if worst is not None:
+        print(f"  worst swing after a move of up to {args.max_turn:g} deg: R = {worst:.3g} "
+              "(metres of swing per metre of the CoM's offset from the axis)")
     if args.output:
         print(f"  written: {args.output}")
     return 0
@@ -217,7 +240,6 @@ def cmd_stream(args) -> int:
 
 
 def cmd_reproduce(args) -> int:
-    import math
     import warnings
     from pathlib import Path
 
@@ -236,7 +258,9 @@ def cmd_reproduce(args) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     belt = _belt(args)
-    bar = tqdm(total=7, desc="reproduce", unit="step")
+    both = args.actuator == "stepper"  # then the ideal joint too, for the acceptance check
+    n_runs = len(scenarios.STRATEGIES + scenarios.BEYOND) + (4 if both else 0)
+    bar = tqdm(total=n_runs + 3, desc="reproduce", unit="step")
     lin = linearize(belt)
     modes = lin.modal_set() if args.modes == "model" else paper_modes()
     bar.update(1)
@@ -244,11 +268,22 @@ def cmd_reproduce(args) -> int:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         results, shapers = scenarios.run(belt, sc, modes, progress=bar)
-    paper_shapers = scenarios.shapers_for(paper_modes(), sc)
+        ideal = results
+        if both:
+            ideal, _ = scenarios.run(belt, scenarios.Scenario(actuator="ideal"), modes,
+                                     strategies=("constant_velocity", *scenarios.SHAPED),
+                                     progress=bar)
+    paper_shapers = scenarios.shapers_for(paper_modes(), sc, turns=False)
     bar.update(1)
     atomic_write_text(out / "table.md", scenarios.table_markdown(results))
     atomic_write_text(out / "table.csv", scenarios.table_csv(results))
+    atomic_write_text(out / "table_extended.csv", scenarios.table_csv(
+        results, tuple(results), (*scenarios.COLUMNS, "twist_pkpk_deg")))
+    if both:
+        atomic_write_text(out / "table_ideal.md", scenarios.table_markdown(ideal))
     save_xml(shapers["h2"], out / "shaper.xml")
+    if "h2_turns" in shapers:
+        save_xml(shapers["h2_turns"], out / "shaper_turns.xml")
     plots.ptp(results)
     plt.savefig(out / "ptp.png", dpi=110, bbox_inches="tight")
     plots.frf(lin)
@@ -276,9 +311,25 @@ def cmd_reproduce(args) -> int:
         if rep is not None and rep.max_lag_rad > math.radians(10.0):
             print(f"note: the stepper could not follow the {s} reference "
                   f"(lag up to {math.degrees(rep.max_lag_rad):.1f} deg)")
+    for name, res in (("ideal joint", ideal), ("stepper model", results if both else None)):
+        if res is not None:
+            print(_acceptance_lines(name, res, shapers))
     print(firmware)
     print(f"written: {', '.join(sorted(p.name for p in out.iterdir()))} in {out}/")
     return 0
+
+
+def _acceptance_lines(name: str, results: dict, shapers: dict) -> str:
+    from flyingbelt import scenarios
+
+    lines = [f"residual torsion vs constant velocity ({name}; bar: >= 100x, settled <= 0.5 s "
+             "after the shaper):"]
+    for a in scenarios.acceptance(results, shapers):
+        after = "never settles" if math.isinf(a.settle_after_shaper_s) else \
+            f"settled {a.settle_after_shaper_s:+.2f} s after the shaper"
+        lines.append(f"  {a.strategy:<13} {a.ratio:7.1f}x, {after}: "
+                     f"{'met' if a.met else 'not met'}")
+    return "\n".join(lines)
 
 
 def _firmware_check(shaper, out) -> str:
@@ -396,6 +447,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--time-optimal", action="store_true", help="the LP shaper, no smoothing")
     p.add_argument("--bands", action="store_true",
                    help="robust over each mode's uncertainty band (from a modes file)")
+    p.add_argument("--max-turn", type=float, metavar="DEG",
+                   help="turn-robust: add turn nodes so that moves up to DEG leave (almost) no "
+                        "swing (the lowest mode is the swing unless one is named swing)")
     p.add_argument("-o", "--output", metavar="XML", help="write the coefficient file")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p = sub.add_parser("identify", help=COMMANDS["identify"][1])

@@ -5,7 +5,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from flyingbelt.units import rad2deg
+from flyingbelt.units import DEG, rad2deg
 
 
 def frf(lin, omega_rad_s: np.ndarray | None = None, paper_omegas=(2.58, 3.55), ax=None):
@@ -67,5 +67,23 @@ def sensitivity(shapers: dict, omegas, xi: float = 0.0, ax=None, omega_rad_s=Non
     ax.axhline(0.05, color="0.8", lw=0.8)
     ax.set(xlabel="ω [rad/s]", ylabel="residual vibration V", ylim=(0, 1.05),
            title="shaper sensitivity (dashed: design modes, grey: 5 %)")
+    ax.legend()
+    return ax
+
+
+def turn_residuals(shapers: dict, omega_rad_s: float, rho_m: float, moves_deg=None, ax=None):
+    """The swing a move leaves (closed form ρ·R(D), ``flyingbelt.shaping.turns``) against the
+    move's length, one line per shaper; mm on the y axis."""
+    from flyingbelt.shaping.turns import turn_residual
+
+    moves = np.linspace(1.0, 180.0, 60) if moves_deg is None else np.asarray(moves_deg)
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 4))
+    for name, s in shapers.items():
+        swing = [1e3 * rho_m * turn_residual(s.taps, s.ts_s, d * DEG, omega_rad_s)
+                 for d in moves]
+        ax.plot(moves, swing, label=f"{name} ({s.duration_s:.2f} s)")
+    ax.set(xlabel="move [deg]", ylabel="swing left [mm]", yscale="log",
+           title="the turn's swing (closed form)")
     ax.legend()
     return ax

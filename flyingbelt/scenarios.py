@@ -5,6 +5,10 @@ Four ways to turn the belt by 180°: constant velocity (60°/s, 3 s), a jerk-lim
 H2 shaper-smoother (s_f = 0.15), each reference followed by the stepper model (180°/s, 720°/s²,
 10 000 steps/rev; ``actuator="ideal"`` gives the paper's ideal joint instead).
 
+Beyond the paper, ``h2_turns`` is the turn-robust H2 shaper (``flyingbelt.shaping.turns``): the
+same design with extra zero-vibration conditions below the swing mode, placed so that a turn of
+up to 180° leaves (almost) no swing — the nonlinear effect that dominates α − ε2 here.
+
 Metrics (degrees), over the **residual window**: from the actuator's transit time (α within
 0.01° of its final value for good) to the end of the run — the paper's figures for the shaped
 moves are only possible after the move. Belt transit time: when α − ε2 and ϑ2 − ϑ2,eq both stay
@@ -18,7 +22,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from flyingbelt.model.linear import linearize
+from flyingbelt.model.linear import linearize, turn_geometry
 from flyingbelt.model.motion import sampled
 from flyingbelt.model.numeric import Damping
 from flyingbelt.model.simulate import SimResult, simulate
@@ -26,9 +30,12 @@ from flyingbelt.modes import ModalSet
 from flyingbelt.params import BeltParams
 from flyingbelt.planning import constant_velocity, s_curve, shaped_reference, stepper
 from flyingbelt.shaping import Shaper, design, design_time_optimal
+from flyingbelt.shaping.turns import design_for_turns, turn_residual_path
 from flyingbelt.units import DEG, rad2deg
 
 STRATEGIES = ("constant_velocity", "polynomial", "time_optimal", "h2")
+BEYOND = ("h2_turns",)  # not in the paper
+SHAPED = ("time_optimal", "h2", "h2_turns")
 COLUMNS = ("torsion_pkpk_deg", "torsion_rms_deg", "nutation_pkpk_deg", "nutation_rms_deg",
            "actuator_transit_s", "belt_transit_s")
 #: The paper's Table 2, for the table's side-by-side columns.
@@ -53,6 +60,7 @@ class Scenario:
     actuator: str = "stepper"  # or "ideal"
     stepper_limits: tuple[float, float] = (180 * DEG, 720 * DEG)
     settle_rad: float = 0.5 * DEG
+    turn_level: float = 0.02  # h2_turns: worst swing per metre of CoM offset, moves ≤ move_rad
 
 
 @dataclass(frozen=True)
@@ -99,9 +107,14 @@ def metrics(strategy: str, res: SimResult, settle_rad: float = 0.5 * DEG) -> Met
                    rad2deg(pkpk(twist[win])))
 
 
-def shapers_for(modes: ModalSet, sc: Scenario) -> dict[str, Shaper]:
-    return {"time_optimal": design_time_optimal(modes, sc.ts_s),
-            "h2": design(modes, sc.ts_s, sc.s_f)}
+def shapers_for(modes: ModalSet, sc: Scenario, turns: bool = True) -> dict[str, Shaper]:
+    """The scenario's shapers; ``h2_turns`` only with ``turns`` and a mode named "swing"."""
+    out = {"time_optimal": design_time_optimal(modes, sc.ts_s),
+           "h2": design(modes, sc.ts_s, sc.s_f)}
+    if turns and any(m.name.startswith("swing") for m in modes):
+        out["h2_turns"] = design_for_turns(modes, sc.ts_s, sc.s_f, abs(sc.move_rad),
+                                           sc.turn_level)
+    return out
 
 
 def motion_for(strategy: str, sc: Scenario, shapers: dict[str, Shaper]):
@@ -120,12 +133,15 @@ def motion_for(strategy: str, sc: Scenario, shapers: dict[str, Shaper]):
 
 
 def run(params: BeltParams, sc: Scenario = Scenario(), modes: ModalSet | None = None,
-        damping: Damping | None = None, strategies=STRATEGIES, progress=None):
-    """Simulate every strategy; returns {strategy: (SimResult, Metrics, report)} and shapers."""
+        damping: Damping | None = None, strategies=STRATEGIES + BEYOND, progress=None):
+    """Simulate every strategy; returns {strategy: (SimResult, Metrics, report)} and shapers.
+    Strategies whose shaper cannot be made (``h2_turns`` without a swing mode) are skipped."""
     modes = modes if modes is not None else linearize(params).modal_set()
-    shapers = shapers_for(modes, sc)
+    shapers = shapers_for(modes, sc, turns="h2_turns" in strategies)
     out = {}
     for s in strategies:
+        if s in SHAPED and s not in shapers:
+            continue
         motion, report = motion_for(s, sc, shapers)
         res = simulate(params, motion, sc.t_end_s, damping=damping, rtol=1e-8, atol=1e-11)
         out[s] = (res, metrics(s, res, sc.settle_rad), report)
@@ -145,18 +161,68 @@ def table_markdown(results: dict) -> str:
     lines = [head, "|" + " --- |" * 8]
     for s, (_, m, _) in results.items():
         ours = [getattr(m, c) for c in COLUMNS]
-        cells = [f"{_fmt(o)} ({_fmt(p)})" for o, p in zip(ours, PAPER[s], strict=True)]
+        theirs = [_fmt(p) for p in PAPER[s]] if s in PAPER else ["—"] * len(COLUMNS)
+        cells = [f"{_fmt(o)} ({p})" for o, p in zip(ours, theirs, strict=True)]
         lines.append(f"| {s} | " + " | ".join(cells) + f" | {_fmt(m.twist_pkpk_deg)} |")
     return "\n".join(lines) + "\n"
 
 
-def table_csv(results: dict) -> str:
-    lines = ["strategy," + ",".join(COLUMNS)]
+def table_csv(results: dict, strategies=STRATEGIES, columns=COLUMNS) -> str:
+    """The table as CSV: the paper's four strategies and columns unless told otherwise."""
+    lines = ["strategy," + ",".join(columns)]
     for s, (_, m, _) in results.items():
+        if s not in strategies:
+            continue
         d = asdict(m)
         lines.append(s + "," + ",".join(
-            "inf" if math.isinf(d[c]) else f"{d[c]:.6g}" for c in COLUMNS))
+            "inf" if math.isinf(d[c]) else f"{d[c]:.6g}" for c in columns))
     return "\n".join(lines) + "\n"
+
+
+@dataclass(frozen=True)
+class Acceptance:
+    """One shaped strategy against issue 4's bar: residual torsion pk-pk ≥ ``factor``× below
+    constant velocity, and the belt settled (0.5°) ≤ 0.5 s after the shaper's last tap."""
+
+    strategy: str
+    ratio: float
+    settle_after_shaper_s: float
+    factor: float = 100.0
+
+    @property
+    def met(self) -> bool:
+        return self.ratio >= self.factor and self.settle_after_shaper_s <= 0.5
+
+
+def acceptance(results: dict, shapers: dict[str, Shaper]) -> list[Acceptance]:
+    cv = results["constant_velocity"][1].torsion_pkpk_deg
+    out = []
+    for s in SHAPED:
+        if s in results and s in shapers:
+            m = results[s][1]
+            out.append(Acceptance(s, cv / m.torsion_pkpk_deg,
+                                  m.belt_transit_s - shapers[s].duration_s))
+    return out
+
+
+def predicted_swing(params: BeltParams, t_s: np.ndarray, alpha_rad: np.ndarray,
+                    omegas) -> tuple[float, float]:
+    """(swing [m], ε2 [rad]) amplitudes the closed form of ``shaping.turns`` predicts for the
+    rotor path: ρ·R and ρ·R / r_P, the worst over the swing ``omegas``."""
+    rho, r_p = turn_geometry(params)
+    r = max(turn_residual_path(t_s, alpha_rad, w) for w in omegas)
+    return rho * r, rho * r / r_p
+
+
+def measured_swing(res: SimResult, omega_rad_s: float, t_from_s: float) -> float:
+    """The simulated swing's amplitude [m] after ``t_from_s``: the semi-major axis |A| + |B| of
+    the centre's path fitted as A e^{iωt} + B e^{−iωt} about its mean."""
+    win = res.t >= t_from_s
+    z = res.x[win, 0] + 1j * res.x[win, 1]
+    t = res.t[win]
+    basis = np.column_stack([np.exp(1j * omega_rad_s * t), np.exp(-1j * omega_rad_s * t)])
+    coef = np.linalg.lstsq(basis, z - z.mean(), rcond=None)[0]
+    return float(np.sum(np.abs(coef)))
 
 
 # ---------------------------------------------------------------------------------------
@@ -172,28 +238,31 @@ def residual_after(params: BeltParams, strategy: str, sc: Scenario, shapers: dic
     return metrics(strategy, res, sc.settle_rad)
 
 
-def sweep_move_length(params: BeltParams, moves_deg, strategies=("polynomial", "h2"),
+def sweep_move_length(params: BeltParams, moves_deg,
+                      strategies=("polynomial", "h2", "h2_turns"),
                       modes: ModalSet | None = None, t_end_s: float = 25.0,
                       actuator: str = "ideal") -> dict[str, list[Metrics]]:
     """Residual vibration against move length: the S-curve's depends erratically on it (its
     acceleration phases must happen to match the belt's period), the shaper's does not."""
     modes = modes if modes is not None else linearize(params).modal_set()
     base = Scenario(actuator=actuator)
-    shapers = shapers_for(modes, base)
+    shapers = shapers_for(modes, base, turns="h2_turns" in strategies)
     return {s: [residual_after(params, s, Scenario(**{**asdict(base), "move_rad": m * DEG}),
                                shapers, t_end_s) for m in moves_deg] for s in strategies}
 
 
 def sweep_mistuning(params: BeltParams, factors, move_deg: float = 180.0,
-                    t_end_s: float = 25.0, actuator: str = "ideal") -> list[Metrics]:
-    """The H2 shaper designed for the model's modes × ``factor`` (a mistuned identification),
-    on the true belt."""
+                    t_end_s: float = 25.0, actuator: str = "ideal", strategy: str = "h2"
+                    ) -> list[Metrics]:
+    """The ``strategy``'s shaper designed for the model's modes × ``factor`` (a mistuned
+    identification), on the true belt."""
     modes = linearize(params).modal_set()
     sc = Scenario(actuator=actuator, move_rad=move_deg * DEG)
     out = []
     for f in factors:
         wrong = ModalSet(tuple(type(m)(m.omega * f, m.xi, m.name) for m in modes))
-        out.append(residual_after(params, "h2", sc, shapers_for(wrong, sc), t_end_s))
+        shapers = shapers_for(wrong, sc, turns=strategy == "h2_turns")
+        out.append(residual_after(params, strategy, sc, shapers, t_end_s))
     return out
 
 
@@ -204,7 +273,22 @@ def sweep_smoothing(params: BeltParams, s_fs, t_end_s: float = 25.0, actuator: s
     out = []
     for s_f in s_fs:
         sc = Scenario(actuator=actuator, s_f=s_f)
-        shapers = shapers_for(modes, sc)
+        shapers = shapers_for(modes, sc, turns=False)
         out.append((s_f, shapers["h2"].duration_s,
                     residual_after(params, "h2", sc, shapers, t_end_s)))
+    return out
+
+
+def sweep_stepper_accel(params: BeltParams, accels_rad_s2, strategies=("h2", "h2_turns"),
+                        t_end_s: float = 30.0) -> dict[str, list[Metrics]]:
+    """The shaped moves through the stepper model at several acceleration limits: AccelStepper
+    chasing a moving target lags it by about v²/(2a), a distortion of the shaped reference
+    that re-excites the belt; its residual falls as 1/a."""
+    modes = linearize(params).modal_set()
+    shapers = shapers_for(modes, Scenario(), turns="h2_turns" in strategies)
+    out: dict[str, list[Metrics]] = {s: [] for s in strategies}
+    for a in accels_rad_s2:
+        sc = Scenario(stepper_limits=(Scenario().stepper_limits[0], float(a)))
+        for s in strategies:
+            out[s].append(residual_after(params, s, sc, shapers, t_end_s))
     return out

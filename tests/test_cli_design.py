@@ -35,3 +35,16 @@ def test_design_errors_name_the_quantity(capsys):
     assert "--xi values" in capsys.readouterr().err
     assert main(["design"]) == 2
     assert "--omega" in capsys.readouterr().err
+
+
+def test_design_turn_robust(tmp_path, capsys):
+    out = tmp_path / "turns.xml"
+    assert main(["design", "--omega", "2.5748", "3.7333", "--max-turn", "180", "-o", str(out),
+                 "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert 0 < doc["turn_residual"] <= 0.02  # the design's default level
+    assert "turn node" in doc["residual"] and "swing" in doc["residual"]
+    s = load_xml(out)
+    assert s.duration_s > 5.0  # longer than the plain H2 shaper (4.6 s): the price
+    assert main(["design", "--omega", "2.5748", "--max-turn", "nan"]) == 2
+    assert "max_move_rad" in capsys.readouterr().err

@@ -30,8 +30,9 @@ def test_settle_time_of_a_decay():
 def test_reproduce_writes_every_output(tmp_path, capsys):
     assert main(["reproduce", "--out", str(tmp_path)]) == 0
     names = {p.name for p in tmp_path.iterdir()}
-    assert names == {"table.md", "table.csv", "ptp.png", "frf.png", "sensitivity.png",
-                     "shaper.xml", "firmware_trace.csv"}
+    assert names == {"table.md", "table.csv", "table_extended.csv", "table_ideal.md", "ptp.png",
+                     "frf.png", "sensitivity.png", "shaper.xml", "shaper_turns.xml",
+                     "firmware_trace.csv"}
     with open(tmp_path / "table.csv") as f:
         rows = list(csv.DictReader(f))
     assert list(rows[0]) == ["strategy", "torsion_pkpk_deg", "torsion_rms_deg",
@@ -42,7 +43,13 @@ def test_reproduce_writes_every_output(tmp_path, capsys):
     # shaping beats constant velocity, and the constant-velocity move takes 180/60 = 3 s
     assert float(by["h2"]["torsion_pkpk_deg"]) < float(by["constant_velocity"]["torsion_pkpk_deg"])
     assert float(by["constant_velocity"]["actuator_transit_s"]) == pytest.approx(3.0, abs=0.15)
+    with open(tmp_path / "table_extended.csv") as f:
+        extended = {r["strategy"]: r for r in csv.DictReader(f)}
+    assert set(extended) == set(by) | {"h2_turns"}
+    assert float(extended["h2"]["twist_pkpk_deg"]) < float(by["h2"]["torsion_pkpk_deg"])
     out = capsys.readouterr().out
     assert "(57.2)" in out  # the paper's column beside ours
+    ideal = out.split("(ideal joint;")[1].split("residual torsion")[0]
+    assert "h2_turns" in ideal and ": met" in ideal.split("h2_turns")[1].splitlines()[0]
     diff = float(out.split("firmware FIR vs Python shaper: max ")[1].split()[0])
     assert diff < 0.5  # the simulated ESP32 shapes as the package does, within half a step

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import control
 import numpy as np
 import scipy.linalg as sla
+from scipy.spatial.transform import Rotation
 
 from flyingbelt.model.numeric import Damping, Model
 from flyingbelt.modes import ModalSet, Mode
@@ -70,6 +71,17 @@ def equilibrium(params: BeltParams, tol: float = 1e-14, max_iter: int = 50) -> E
     if np.any(lam <= 0):
         raise ValueError(f"belt {params.name!r} has a slack cable at rest (λ = {lam})")
     return Equilibrium(q, lam, lam * np.array(params.cable_lengths_m), eps, theta)
+
+
+def turn_geometry(params: BeltParams, eq: Equilibrium | None = None) -> tuple[float, float]:
+    """(ρ, r_P) [m]: the horizontal distances of the belt's CoM and of its buckle P2 from the
+    rotor axis at rest. A turn drags the CoM's rest point along an arc of radius ρ (see
+    ``flyingbelt.shaping.turns``); a sideways swing u moves ε2 by about u / r_P."""
+    eq = eq if eq is not None else equilibrium(params)
+    rot = Rotation.from_euler("ZYX", eq.q[3:6])  # yaw about Z, pitch about y', roll about x''
+    com = eq.q[:3] + rot.apply([params.c2_m, 0.0, 0.0])
+    buckle = eq.q[:3] + rot.apply([params.r2_m, 0.0, 0.0])
+    return float(np.hypot(com[0], com[1])), float(np.hypot(buckle[0], buckle[1]))
 
 
 @dataclass(frozen=True)
