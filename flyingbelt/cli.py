@@ -337,7 +337,7 @@ def _firmware_check(shaper, out) -> str:
     at 100 Hz, and compare the firmware's shaped command with the Python shaper's."""
     from flyingbelt.device import BeltClient
     from flyingbelt.device.client import angles_for_move
-    from flyingbelt.device.virtual import VirtualBoard, firmware_vs_shaper
+    from flyingbelt.device.virtual import VirtualBoard, firmware_vs_follower, firmware_vs_shaper
 
     trace = out / "firmware_trace.csv"
     try:
@@ -350,8 +350,11 @@ def _firmware_check(shaper, out) -> str:
     except (RuntimeError, OSError) as e:
         return f"firmware check skipped: the virtual board could not run ({e})"
     _, _, diff = firmware_vs_shaper(trace, shaper, len(angles))
+    _, _, stage = firmware_vs_follower(trace, len(angles))
     return (f"simulated ESP32 (virtual board): shaper crc32 {crc:08x} verified, {st['frames']} "
-            f"frames, {st['gaps']} gaps; firmware FIR vs Python shaper: max {diff:.4f} steps")
+            f"frames, {st['gaps']} gaps; firmware FIR vs Python shaper: max {diff:.4f} steps; "
+            f"stage vs Python follower: max {stage:.0f} steps ({st.get('limited', '?')} ticks "
+            "limited)")
 
 
 def cmd_track(args) -> int:

@@ -5,8 +5,9 @@
 * ``constant_velocity``: a rate limiter (the paper's "linear position rate change limiter").
 * ``s_curve``: the jerk-limited 3rd-degree piecewise polynomial, computed by ruckig.
 * ``shaped_reference``: a step (or any sampled reference) through a ``Shaper``.
-* ``stepper``: an AccelStepper-style tracker (maximum speed, acceleration, integer steps of the
-  stage) — what the motor does with a reference — with a report of where it could not follow.
+* ``stepper``: what the stage does with a reference (maximum speed, acceleration, integer steps)
+  — the firmware's follower (``mode="follow"``, the default) or AccelStepper's ``moveTo`` chase
+  (``mode="chase"``, the paper's firmware) — with a report of where it could not follow.
 """
 
 from __future__ import annotations
@@ -77,55 +78,107 @@ def shaped_reference(shaper: Shaper, move_rad: float, t_end_s: float) -> tuple[n
 
 @dataclass(frozen=True)
 class StepperReport:
-    """Where the motor could not follow its reference: the largest lag [rad], and how long
-    the speed or acceleration limit was active [s]."""
+    """Where the stage could not follow its reference: the largest lag [rad] (behind the
+    reference one tick earlier for the follower, behind the reference for the chase), and how
+    long a speed or acceleration limit shaped the motion [s]."""
 
     max_lag_rad: float
-    speed_limited_s: float
-    accel_limited_s: float
+    limited_s: float
 
 
 @numba.njit(cache=True)
-def _track(target, step, v_max, a_max, dt):
-    """AccelStepper's rule per 1 ms: accelerate at a_max up to v_max towards the target, and
-    decelerate so as to stop on it. Returns the continuous position and the limit counters."""
+def _braking_speed(distance, dt, accel):
+    """The largest speed that stops within ``distance`` losing accel·dt per tick."""
+    h = 0.5 * accel * dt
+    return -h + np.sqrt(h * h + 2.0 * accel * abs(distance))
+
+
+@numba.njit(cache=True)
+def _follow(target, rest, v_max, a_max, dt):
+    """The firmware's follower (``fb::Follower``), one speed per tick on whole-step positions:
+    track (reach this tick's target by the next) where that keeps the limits and can still
+    stop on ``rest``, else a trapezoid step towards the target. Positions at the tick ends."""
+    x, v = target[0], 0.0
+    pos = np.empty(target.size + 1)
+    pos[0] = x
+    limited = 0
+    for k in range(target.size):
+        e = target[k] - np.floor(x + 0.5)  # the board reports whole steps
+        v_track = e / dt
+        dv_max = a_max * dt
+        can_stop = abs(v_track) <= _braking_speed(rest[k] - target[k], dt, a_max) + dv_max
+        if abs(v_track) <= v_max and abs(v_track - v) <= dv_max * (1 + 1e-6) and can_stop:
+            v = v_track
+        else:
+            limited += 1
+            want = min(_braking_speed(e, dt, a_max), v_max)
+            want = want if e >= 0 else -want
+            v += max(-dv_max, min(dv_max, want - v))
+        x += v * dt
+        pos[k + 1] = x
+    return pos, limited
+
+
+@numba.njit(cache=True)
+def _chase(target, step, v_max, a_max, dt):
+    """AccelStepper's ``moveTo`` + ``run`` per 1 ms: accelerate at a_max up to v_max towards
+    the target, and decelerate so as to stop on it. Returns the position and the limited count."""
     x, v = target[0], 0.0
     pos = np.empty(target.size)
-    speed_lim = 0
-    accel_lim = 0
+    limited = 0
     for k in range(target.size):
         goal = target[k]
         d = goal - x
         v_stop = np.sign(d) * np.sqrt(2.0 * a_max * abs(d))  # the speed that can still stop
         v_want = max(-v_max, min(v_max, v_stop)) if abs(d) >= step / 2 else 0.0
-        if abs(v_stop) > v_max and abs(v) >= v_max * (1 - 1e-9):
-            speed_lim += 1
         dv = v_want - v
+        if abs(dv) > a_max * dt or abs(v_stop) > v_max:
+            limited += 1
         if abs(dv) > a_max * dt:
-            accel_lim += 1
             dv = np.sign(dv) * a_max * dt
         v += dv
         x += v * dt  # x ← x + v·dt
         if abs(goal - x) < step / 2 and abs(v) <= 2.0 * a_max * dt:
             x, v = goal, 0.0
         pos[k] = x
-    return pos, speed_lim, accel_lim
+    return pos, limited
+
+
+def follow_steps(target_steps: np.ndarray, rest_steps: np.ndarray, v_max_steps_s: float,
+                 a_max_steps_s2: float, ts_s: float = 0.01) -> tuple[np.ndarray, int]:
+    """The firmware's follower on whole-step targets, one per tick, from rest at the first
+    target: the stage's positions at the tick ends [steps] and the ticks that fell back."""
+    pos, limited = _follow(np.asarray(target_steps, dtype=float),
+                           np.asarray(rest_steps, dtype=float), float(v_max_steps_s),
+                           float(a_max_steps_s2), float(ts_s))
+    return pos[1:], int(limited)
 
 
 def stepper(t_ref: np.ndarray, ref_rad: np.ndarray, v_max: float, a_max: float,
-            steps_per_rev: int = STEPS_PER_REV, dt_s: float = 1e-3
+            steps_per_rev: int = STEPS_PER_REV, mode: str = "follow",
+            rest_rad: np.ndarray | None = None, dt_s: float = 1e-3
             ) -> tuple[PiecewiseMotion, StepperReport]:
-    """What the stage does with a reference held between its samples (the firmware hands each
-    100 Hz sample, rounded to whole steps, to the stepper library): AccelStepper's rule, run
-    every ``dt_s``. The motion handed to the simulation is the stage's path sampled on the
-    reference's grid as a C² spline; whole steps (0.036°) are far above the belt's bandwidth,
-    so the staircase itself is not simulated. ``report`` says where the motor lagged."""
+    """What the stage does with a reference sampled every tick (the firmware hands each 100 Hz
+    sample, rounded to whole steps, to the motion layer). ``mode="follow"`` is the firmware's
+    follower: constant speed per tick, so the motion is exactly piecewise linear; ``rest_rad``
+    is where each tick's motion will end (the FIR's input; default: the reference's last value).
+    ``mode="chase"`` is AccelStepper's rule, run every ``dt_s`` and splined on the ticks."""
+    if mode not in ("follow", "chase"):
+        raise ValueError(f"mode must be 'follow' or 'chase', got {mode!r}")
     step = 2 * math.pi / steps_per_rev
+    ticks = np.round(np.asarray(ref_rad) / step)
+    ts = float(t_ref[1] - t_ref[0])
+    if mode == "follow":
+        rest = np.full(ticks.size, ticks[-1]) if rest_rad is None else \
+            np.round(np.asarray(rest_rad) / step)
+        pos, limited = follow_steps(ticks, rest, v_max / step, a_max / step, ts)
+        lag = float(np.max(np.abs(pos - ticks))) * step
+        t = np.append(t_ref, t_ref[-1] + ts)
+        path = np.concatenate([[ticks[0]], pos]) * step
+        return sampled(t, path, kind="linear"), StepperReport(lag, limited * ts)
     t = np.arange(t_ref[0], t_ref[-1] + dt_s / 2, dt_s)
     idx = np.clip(np.searchsorted(t_ref, t + 1e-12, side="right") - 1, 0, len(t_ref) - 1)
-    target = np.round(ref_rad[idx] / step) * step
-    pos, speed_lim, accel_lim = _track(target, step, v_max, a_max, dt_s)
+    pos, limited = _chase(ticks[idx] * step, step, v_max, a_max, dt_s)
     lag = float(np.max(np.abs(pos - ref_rad[idx])))
-    report = StepperReport(lag, speed_lim * dt_s, accel_lim * dt_s)
     coarse = np.interp(t_ref, t, pos)
-    return sampled(t_ref, coarse, kind="cubic"), report
+    return sampled(t_ref, coarse, kind="cubic"), StepperReport(lag, limited * dt_s)

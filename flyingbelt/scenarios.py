@@ -3,7 +3,8 @@
 Four ways to turn the belt by 180°: constant velocity (60°/s, 3 s), a jerk-limited S-curve
 (ruckig: 60°/s, 45°/s², 45°/s³ — 5.33 s, the paper's 5.3 s), the time-optimal shaper and the
 H2 shaper-smoother (s_f = 0.15), each reference followed by the stepper model (180°/s, 720°/s²,
-10 000 steps/rev; ``actuator="ideal"`` gives the paper's ideal joint instead).
+10 000 steps/rev; the firmware's follower, or ``stepper_mode="chase"`` for AccelStepper's
+``moveTo``; ``actuator="ideal"`` gives the paper's ideal joint instead).
 
 Beyond the paper, ``h2_turns`` is the turn-robust H2 shaper (``flyingbelt.shaping.turns``): the
 same design with extra zero-vibration conditions below the swing mode, placed so that a turn of
@@ -59,6 +60,7 @@ class Scenario:
     ts_s: float = 0.01
     actuator: str = "stepper"  # or "ideal"
     stepper_limits: tuple[float, float] = (180 * DEG, 720 * DEG)
+    stepper_mode: str = "follow"  # the firmware's follower; "chase": AccelStepper's moveTo
     settle_rad: float = 0.5 * DEG
     turn_level: float = 0.02  # h2_turns: worst swing per metre of CoM offset, moves ≤ move_rad
 
@@ -129,7 +131,8 @@ def motion_for(strategy: str, sc: Scenario, shapers: dict[str, Shaper]):
     if sc.actuator == "ideal":
         return ideal, None
     t = np.arange(0.0, sc.t_end_s + sc.ts_s / 2, sc.ts_s)  # the firmware's 100 Hz samples
-    return stepper(t, ideal(t)[0], *sc.stepper_limits)
+    rest = np.where(t > 0, sc.move_rad, 0.0)  # the limiter's output: where the move ends
+    return stepper(t, ideal(t)[0], *sc.stepper_limits, mode=sc.stepper_mode, rest_rad=rest)
 
 
 def run(params: BeltParams, sc: Scenario = Scenario(), modes: ModalSet | None = None,
@@ -280,15 +283,20 @@ def sweep_smoothing(params: BeltParams, s_fs, t_end_s: float = 25.0, actuator: s
 
 
 def sweep_stepper_accel(params: BeltParams, accels_rad_s2, strategies=("h2", "h2_turns"),
-                        t_end_s: float = 30.0) -> dict[str, list[Metrics]]:
-    """The shaped moves through the stepper model at several acceleration limits: AccelStepper
-    chasing a moving target lags it by about v²/(2a), a distortion of the shaped reference
-    that re-excites the belt; its residual falls as 1/a."""
+                        modes_of_stepper=("follow", "chase"), t_end_s: float = 30.0
+                        ) -> dict[tuple[str, str], list[Metrics]]:
+    """The shaped moves through the stepper model at several acceleration limits, for the
+    firmware's follower and for AccelStepper's chase ({(strategy, mode): metrics}). The chase
+    lags a moving target by about v²/(2a), a distortion that re-excites the belt (falling as
+    1/a); the follower tracks exactly where the limits allow."""
     modes = linearize(params).modal_set()
     shapers = shapers_for(modes, Scenario(), turns="h2_turns" in strategies)
-    out: dict[str, list[Metrics]] = {s: [] for s in strategies}
-    for a in accels_rad_s2:
-        sc = Scenario(stepper_limits=(Scenario().stepper_limits[0], float(a)))
-        for s in strategies:
-            out[s].append(residual_after(params, s, sc, shapers, t_end_s))
+    out: dict[tuple[str, str], list[Metrics]] = {}
+    for mode in modes_of_stepper:
+        for a in accels_rad_s2:
+            sc = Scenario(stepper_limits=(Scenario().stepper_limits[0], float(a)),
+                          stepper_mode=mode)
+            for s in strategies:
+                out.setdefault((s, mode), []).append(
+                    residual_after(params, s, sc, shapers, t_end_s))
     return out

@@ -48,13 +48,36 @@ def test_s_curve_respects_its_limits_and_arrives():
     assert duration == pytest.approx(4 * t_j + 2 * t_a + t_v, rel=1e-6)
 
 
-def test_stepper_follows_a_slow_ramp_and_reports_a_step():
+def test_stepper_follower_tracks_one_tick_late_and_reports_a_step():
     t = np.arange(0, 10.001, 0.01)
-    slow = np.minimum(t, 5.0) * 10 * DEG  # 10°/s, well inside 180°/s, 720°/s²
-    motion, rep = stepper(t, slow, 180 * DEG, 720 * DEG)
-    lag_bound = (10 * DEG) ** 2 / (2 * 720 * DEG) + 2 * math.pi / 10000  # v²/2a + a step
-    assert rep.max_lag_rad <= lag_bound * 1.5 + 10 * DEG * 0.01
-    assert motion(10.0)[0][0] == pytest.approx(50 * DEG, abs=2 * math.pi / 10000)
+    u = np.minimum(t / 5.0, 1.0)  # a cycloidal 90° in 5 s, rest to rest: ≤ 36°/s, ≤ 23°/s²
+    ref = 90 * DEG * (u - np.sin(2 * np.pi * u) / (2 * np.pi))  # well inside 180°/s, 720°/s²
+    motion, rep = stepper(t, ref, 180 * DEG, 720 * DEG)
+    step = 2 * math.pi / 10000
+    assert rep.limited_s == 0.0
+    assert rep.max_lag_rad <= 0.5 * step  # at the (rounded) reference of the tick before
+    got = motion(t[1:])[0]
+    np.testing.assert_allclose(got, np.round(ref[:-1] / step) * step, atol=1e-9)
     jump = np.where(t > 0, math.pi, 0.0)
-    _, rep = stepper(t, jump, 180 * DEG, 720 * DEG)
-    assert rep.max_lag_rad == pytest.approx(math.pi, abs=1e-3) and rep.speed_limited_s > 0
+    motion, rep = stepper(t, jump, 180 * DEG, 720 * DEG)
+    assert rep.limited_s > 0
+    # a trapezoid: π/v + v/a = 1 s + 0.25 s, then at rest on the target with no overshoot
+    path = motion(t)[0]
+    arrive = t[np.flatnonzero(np.abs(path - math.pi) > step)[-1] + 1]
+    assert arrive == pytest.approx(1.25, abs=0.03)
+    assert path.max() <= math.pi + step
+
+
+def test_stepper_chase_lags_a_moving_target_by_v2_over_2a():
+    t = np.arange(0, 10.001, 0.01)
+    v, a = 30 * DEG, 720 * DEG
+    ramp = np.minimum(t, 5.0) * v
+    motion, _ = stepper(t, ramp, 180 * DEG, a, mode="chase")
+    lag = ramp - motion(t)[0]
+    during = (t > 1.0) & (t < 5.0)
+    # AccelStepper's moveTo: the lag that lets it still stop on the target, v²/(2a), plus up
+    # to one 10 ms hold of the reference (v·Ts) and a step
+    assert np.median(lag[during]) == pytest.approx(v**2 / (2 * a) + v * 0.005, rel=0.25)
+    assert motion(10.0)[0][0] == pytest.approx(5 * v, abs=2 * math.pi / 10000)
+    with pytest.raises(ValueError, match="mode"):
+        stepper(t, ramp, 180 * DEG, a, mode="fast")

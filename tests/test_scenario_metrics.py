@@ -49,7 +49,11 @@ def test_reproduce_writes_every_output(tmp_path, capsys):
     assert float(extended["h2"]["twist_pkpk_deg"]) < float(by["h2"]["torsion_pkpk_deg"])
     out = capsys.readouterr().out
     assert "(57.2)" in out  # the paper's column beside ours
-    ideal = out.split("(ideal joint;")[1].split("residual torsion")[0]
-    assert "h2_turns" in ideal and ": met" in ideal.split("h2_turns")[1].splitlines()[0]
+    for actuator in ("(ideal joint;", "(stepper model;"):
+        block = out.split(actuator)[1].split("residual torsion")[0]
+        assert ": met" in block.split("h2_turns")[1].splitlines()[0], block
+        assert ": not met" in block.split("  h2 ")[1].splitlines()[0], block
+    stage = float(out.split("stage vs Python follower: max ")[1].split()[0])
+    assert stage <= 1  # the firmware's follower and the Python model, to the step
     diff = float(out.split("firmware FIR vs Python shaper: max ")[1].split()[0])
     assert diff < 0.5  # the simulated ESP32 shapes as the package does, within half a step

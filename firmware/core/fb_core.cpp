@@ -167,8 +167,8 @@ void Controller::boot() {
   store_.load(flash_);
   last_limited_ = stepper_->position();
   activate_shaper();
-  stepper_->set_limits(float(units_.deg_to_steps(max_speed_deg_s_)),
-                       float(units_.deg_to_steps(accel_deg_s2_)));
+  follower_ = Follower();
+  stepper_->run_speed(0.0f);
   state_ = State::kStopped;
 }
 
@@ -205,13 +205,14 @@ void Controller::status(char* out, size_t cap) const {
   static const char* names[] = {"HOMING", "RUN", "IDLE", "STOPPED"};
   snprintf(out, cap,
            "OK STATUS fw=%s proto=%d state=%s pos=%ld target=%ld taps=%lu crc=%08lx ts_us=%lu "
-           "seq=%lu frames=%lu gaps=%lu errors=%lu idle_deg=%.3f idle_s=%.3f upload=%lu",
+           "seq=%lu frames=%lu gaps=%lu errors=%lu idle_deg=%.3f idle_s=%.3f upload=%lu limited=%lu",
            kFirmwareVersion, kProtocolVersion, names[int(state_)], long(stepper_->position()),
            long(lround(last_limited_)), (unsigned long)store_.size(),
            (unsigned long)store_.crc(), (unsigned long)store_.ts_us(), (unsigned long)last_seq_,
            (unsigned long)frames_, (unsigned long)gaps_, (unsigned long)errors_,
            double(idle_deg_), double(idle_delay_s_),
-           (unsigned long)(store_.staging() ? store_.received() : 0));
+           (unsigned long)(store_.staging() ? store_.received() : 0),
+           (unsigned long)follower_.limited);
   finish(out, cap);
 }
 
@@ -352,16 +353,12 @@ void Controller::handle_line(const char* line, size_t n, char* out, size_t cap) 
     } else {
       state_ = State::kHoming;
       homing_start_ = stepper_->position();
-      stepper_->set_limits(float(units_.deg_to_steps(homing_deg_s_)),
-                           float(units_.deg_to_steps(accel_deg_s2_)));
-      stepper_->move_to(homing_start_ - int32_t(1.2 * units_.steps_per_rev()));
       snprintf(out, cap, "OK HOME");
       finish(out, cap);
     }
   } else if (strcmp(c, "STOP") == 0) {
-    last_limited_ = stepper_->position();  // hold where the stage is now
+    last_limited_ = stepper_->position();  // hold where the stage is now (tick() brakes)
     fir_.reset(float(last_limited_));
-    stepper_->move_to(stepper_->position());
     state_ = State::kStopped;
     snprintf(out, cap, "OK STOP");
     finish(out, cap);
@@ -389,7 +386,6 @@ void Controller::handle_line(const char* line, size_t n, char* out, size_t cap) 
       limiter_.min_steps = units_.deg_to_steps(lo);
       limiter_.max_steps = units_.deg_to_steps(hi);
       max_speed_deg_s_ = float(v), accel_deg_s2_ = float(a);
-      stepper_->set_limits(float(units_.deg_to_steps(v)), float(units_.deg_to_steps(a)));
       snprintf(out, cap, "OK LIMITS");
       finish(out, cap);
     }
@@ -404,22 +400,25 @@ void Controller::handle_line(const char* line, size_t n, char* out, size_t cap) 
 }
 
 void Controller::tick(float dt) {
+  const float accel = speed_steps(accel_deg_s2_);
   if (state_ == State::kHoming) {
     // turn towards negative angles at the homing speed until the hall sensor fires
+    const double goal = homing_start_ - 1.2 * units_.steps_per_rev();
+    stepper_->run_speed(follower_.next(goal, stepper_->position(), goal, dt,
+                                       speed_steps(homing_deg_s_), accel));
     stepper_->run_for(dt);
     const double travel = fabs(double(homing_start_ - stepper_->position()));
     if (stepper_->hall()) {
-      stepper_->set_position(0);
-      stepper_->move_to(0);
-      stepper_->set_limits(float(units_.deg_to_steps(max_speed_deg_s_)),
-                           float(units_.deg_to_steps(accel_deg_s2_)));
+      stepper_->set_position(0);  // and stand still: the homing speed is slow
+      follower_.v = 0.0f;
+      follower_.limited = 0;  // counted from here: homing runs at its speed limit by design
+      stepper_->run_speed(0.0f);
       homed_ = true;
       last_limited_ = limiter_.apply(idle_deg_, 0.0, units_);
       fir_.reset(0.0f);
       state_ = State::kIdle;
     } else if (travel > 1.1 * units_.steps_per_rev()) {
-      stepper_->move_to(stepper_->position());  // a turn without the magnet: sensor fault
-      state_ = State::kStopped;
+      state_ = State::kStopped;  // a turn without the magnet: sensor fault (tick() brakes)
       ++errors_;
     }
     return;
@@ -433,9 +432,46 @@ void Controller::tick(float dt) {
   }
   if (state_ == State::kRun || state_ == State::kIdle) {
     last_shaped_ = fir_.step(float(last_limited_));  // shaped position [steps]
-    stepper_->move_to(int32_t(lroundf(last_shaped_)));
+    stepper_->run_speed(follower_.next(lroundf(last_shaped_), stepper_->position(),
+                                       lround(last_limited_), dt,
+                                       speed_steps(max_speed_deg_s_), accel));
+  } else {
+    stepper_->run_speed(follower_.brake(dt, accel));
   }
   stepper_->run_for(dt);
+}
+
+// ---- follower -----------------------------------------------------------------------------
+double Follower::braking_speed(double distance, float dt, float accel) {
+  // the largest v that stops within ``distance`` losing accel·dt per tick: v²/2a + v·dt/2 = d
+  const double h = 0.5 * double(accel) * dt;
+  return -h + sqrt(h * h + 2.0 * double(accel) * fabs(distance));
+}
+
+float Follower::next(double target, double position, double rest, float dt, float v_max,
+                     float accel) {
+  if (!(dt > 0.0f)) return v;  // no time passed: keep the speed
+  const double e = target - position;
+  const double v_track = e / dt;
+  const double dv_max = double(accel) * dt;
+  const bool can_stop = fabs(v_track) <= braking_speed(rest - target, dt, accel) + dv_max;
+  if (fabs(v_track) <= v_max && fabs(v_track - v) <= dv_max * (1 + 1e-6) && can_stop) {
+    v = float(v_track);
+    return v;
+  }
+  ++limited;
+  double want = braking_speed(e, dt, accel);
+  want = want < v_max ? want : v_max;
+  want = e >= 0 ? want : -want;
+  const double dv = want - v;
+  v = float(v + (dv > dv_max ? dv_max : (dv < -dv_max ? -dv_max : dv)));
+  return v;
+}
+
+float Follower::brake(float dt, float accel) {
+  const float dv = accel * dt;
+  v = fabsf(v) <= dv ? 0.0f : (v > 0 ? v - dv : v + dv);
+  return v;
 }
 
 }  // namespace fb

@@ -2,7 +2,7 @@
 // init. The board layer (firmware/flyingbelt/*.ino or firmware/host/virtual_board.cpp) owns the
 // hardware and calls Controller::tick(dt) at 100 Hz with the time that passed.
 //
-//   host line ──► Parser ──► Controller ──► Limiter ──► FIR shaper ──► Stepper (board layer)
+//   host line ──► Parser ──► Controller ──► Limiter ──► FIR shaper ──► Follower ──► Stepper
 //                                 │                        ▲
 //                                 └──► CoefficientStore ───┘ (staging → CRC → atomic commit)
 #pragma once
@@ -96,14 +96,30 @@ class CoefficientStore {
 };
 
 // ---- the motor, as the core sees it ------------------------------------------------------
-struct Stepper {  // AccelStepper on the board, a simulated one on the host
+// The core decides one speed per tick; the board steps at it (AccelStepper's setSpeed and
+// runSpeed on the ESP32, a simulated stage on the host). All motion laws live in the core.
+struct Stepper {
   virtual ~Stepper() = default;
-  virtual void move_to(int32_t steps) = 0;
   virtual int32_t position() const = 0;
-  virtual void set_position(int32_t steps) = 0;
-  virtual void set_limits(float max_steps_s, float accel_steps_s2) = 0;
-  virtual void run_for(float dt) = 0;   // advance the motion by dt seconds
-  virtual bool hall() const = 0;        // the homing sensor
+  virtual void set_position(int32_t steps) = 0;  // also stops
+  virtual void run_speed(float steps_s) = 0;     // step at this speed until told otherwise
+  virtual void run_for(float dt) = 0;            // advance the motion by dt seconds (host)
+  virtual bool hall() const = 0;                 // the homing sensor
+};
+
+// ---- following the shaped reference ------------------------------------------------------
+// Tracking: the speed that reaches the target by the next tick, so the stage is the shaped
+// reference delayed one tick and linearly interpolated — a linear operation that keeps the
+// shaper's zeros (AccelStepper's moveTo instead lags a moving target by about v²/(2a), a
+// distortion that re-excites the belt). Where tracking would break the speed or acceleration
+// limit, or could not stop on ``rest`` (where the motion ends), the tick falls back to a
+// trapezoid: accelerate towards the target, no faster than the discrete braking curve allows.
+struct Follower {
+  float v = 0.0f;         // this tick's speed [steps/s]
+  uint32_t limited = 0;   // ticks that fell back to the trapezoid
+  float next(double target, double position, double rest, float dt, float v_max, float accel);
+  float brake(float dt, float accel);  // one tick of braking towards standstill
+  static double braking_speed(double distance, float dt, float accel);
 };
 
 enum class State : int { kHoming = 0, kRun = 1, kIdle = 2, kStopped = 3 };
@@ -119,6 +135,7 @@ class Controller {
   const CoefficientStore& store() const { return store_; }
   int32_t target_steps() const { return int32_t(last_limited_); }
   float shaped_steps() const { return last_shaped_; }  // the FIR's latest output [steps]
+  const Follower& follower() const { return follower_; }
 
  private:
   Err cmd_target(char** argv, int argc, char* out, size_t cap);
@@ -132,6 +149,7 @@ class Controller {
   Fir fir_;
   Units units_;
   Limiter limiter_;
+  Follower follower_;
   State state_ = State::kStopped;
   double last_limited_ = 0.0;   // the limiter's output [steps], the FIR's input
   float last_shaped_ = 0.0f;    // the FIR's output [steps], the stepper's target
@@ -141,6 +159,7 @@ class Controller {
   bool have_seq_ = false;
   bool homed_ = false;
   int32_t homing_start_ = 0;
+  float speed_steps(float deg_s) const { return float(units_.deg_to_steps(deg_s)); }
 };
 
 }  // namespace fb

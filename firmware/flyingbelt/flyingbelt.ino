@@ -16,16 +16,14 @@ constexpr int kPinHall = 33;  // active low, internal pull-up
 AccelStepper motor(AccelStepper::DRIVER, kPinStep, kPinDir);
 Preferences prefs;
 
+// The core sets one speed per 100 Hz tick (its follower keeps the speed and acceleration
+// limits); AccelStepper only generates the steps: setSpeed + runSpeed, never its own ramp.
 class BoardStepper : public fb::Stepper {
  public:
-  void move_to(int32_t steps) override { motor.moveTo(steps); }
   int32_t position() const override { return int32_t(motor.currentPosition()); }
   void set_position(int32_t steps) override { motor.setCurrentPosition(steps); }
-  void set_limits(float max_steps_s, float accel_steps_s2) override {
-    motor.setMaxSpeed(max_steps_s);
-    motor.setAcceleration(accel_steps_s2);
-  }
-  void run_for(float) override {}  // motor.run() is called continuously from loop()
+  void run_speed(float steps_s) override { motor.setSpeed(steps_s); }
+  void run_for(float) override {}  // motor.runSpeed() is called continuously from loop()
   bool hall() const override { return digitalRead(kPinHall) == LOW; }
 };
 
@@ -52,6 +50,7 @@ void setup() {
   pinMode(kPinHall, INPUT_PULLUP);
   pinMode(kPinEnable, OUTPUT);
   digitalWrite(kPinEnable, LOW);
+  motor.setMaxSpeed(100000.0f);  // setSpeed clamps to this; the core's limits are lower
   Serial.begin(115200);
   prefs.begin("flyingbelt", false);
   controller.boot();
@@ -81,5 +80,5 @@ void loop() {
     controller.tick(float(now - last_tick_us) * 1e-6f);
     last_tick_us = now;
   }
-  motor.run();
+  motor.runSpeed();
 }

@@ -204,6 +204,71 @@ static void test_idle_return() {
   CHECK(b.ctl->target_steps() == 1250);  // 45° of 10000 steps per revolution
 }
 
+// The follower on its own: a smooth reference within the limits is tracked exactly one tick
+// late; a step becomes a trapezoid within the limits, with no overshoot, ending at rest.
+static void test_follower() {
+  const float dt = 0.01f, vmax = 5000.0f, acc = 20000.0f;
+  fb::Follower f;
+  double x = 0.0;
+  bool exact = true;
+  for (int k = 0; k < 300; ++k) {  // 0.5 rad/s-ish sine-ramp, peak speed 1600 steps/s
+    const double r = 800.0 * (k * dt) - 800.0 / 6.0 * sin(6.0 * k * dt);
+    x += f.next(r, x, 1e9, dt, vmax, acc) * dt;
+    exact = exact && fabs(x - r) < 1e-3;  // at the reference of the tick before (float v)
+  }
+  CHECK(exact);
+  CHECK(f.limited == 0);
+
+  fb::Follower g;
+  x = 0.0;
+  float v_prev = 0.0f, max_dv = 0.0f, max_v = 0.0f;
+  double max_x = 0.0;
+  int moving = 0;
+  for (int k = 0; k < 400; ++k) {
+    const float v = g.next(5000.0, x, 5000.0, dt, vmax, acc);
+    max_dv = fmaxf(max_dv, fabsf(v - v_prev));
+    max_v = fmaxf(max_v, fabsf(v));
+    v_prev = v;
+    x += v * dt;
+    max_x = fmax(max_x, x);
+    if (fabs(x - 5000.0) > 0.5 || v != 0.0f) moving = k + 1;
+  }
+  CHECK(max_v <= vmax);
+  CHECK(max_dv <= acc * dt * 1.0001f);
+  CHECK(max_x - 5000.0 < 1.0);  // no overshoot beyond a step
+  CHECK(fabs(x - 5000.0) < 1e-6 && v_prev == 0.0f);
+  // the trapezoid's closed form: D/vmax + vmax/a = 1.25 s, within a few ticks
+  CHECK(abs(moving - 125) <= 3);
+  CHECK(g.limited > 0);
+}
+
+// STOP in the middle of a move brakes at the acceleration limit to a standstill.
+static void test_stop_brakes() {
+  fb::RamFlash flash;
+  Board b(&flash);
+  b.send("HOME");
+  for (int k = 0; k < 6000 && b.ctl->state() == fb::State::kHoming; ++k) b.ctl->tick(0.01f);
+  CHECK(b.ctl->state() == fb::State::kIdle);
+  CHECK(b.send("LIMITS -720 720 180 720").rfind("OK", 0) == 0);
+  CHECK(b.send("T 1 170").rfind("OK", 0) == 0);
+  for (int k = 0; k < 150; ++k) b.ctl->tick(0.01f);
+  CHECK(b.stepper.velocity() > 100.0);  // moving
+  CHECK(b.send("STOP", false).rfind("OK STOP", 0) == 0);
+  double v_prev = b.stepper.velocity();
+  bool smooth = true;
+  for (int k = 0; k < 200; ++k) {
+    b.ctl->tick(0.01f);
+    const double v = b.stepper.velocity();
+    smooth = smooth && fabs(v - v_prev) <= 200.0 * 1.0001 && fabs(v) <= fabs(v_prev);
+    v_prev = v;
+  }
+  CHECK(smooth);  // 720°/s² = 20000 steps/s²: at most 200 steps/s less per tick
+  CHECK(v_prev == 0.0);
+  const int32_t held = b.stepper.position();
+  for (int k = 0; k < 100; ++k) b.ctl->tick(0.01f);
+  CHECK(b.stepper.position() == held);
+}
+
 int main(int argc, char** argv) {
   const std::string dir = argc > 1 ? argv[1] : "data/vectors";
   test_crc();
@@ -212,6 +277,8 @@ int main(int argc, char** argv) {
   test_store_faults();
   test_protocol_faults();
   test_idle_return();
+  test_follower();
+  test_stop_brakes();
   printf("%d passed, %d failed\n", g_checks - g_failed, g_failed);
   return g_failed == 0 ? 0 : 1;
 }
