@@ -300,3 +300,25 @@ def sweep_stepper_accel(params: BeltParams, accels_rad_s2, strategies=("h2", "h2
                 out.setdefault((s, mode), []).append(
                     residual_after(params, s, sc, shapers, t_end_s))
     return out
+
+
+def sweep_true_frequencies(params: BeltParams, factors, strategies=("polynomial", "h2",
+                                                                    "h2_turns"),
+                           t_end_s: float = 25.0, actuator: str = "ideal"
+                           ) -> dict[str, list[tuple[float, Metrics]]]:
+    """Every strategy planned for ``params`` and run on belts whose frequencies are off by
+    ``factor``: cables of l/factor² (both the swing and the torsion scale as 1/√l). Returns
+    {strategy: [(the true belt's torsion frequency / the design's, metrics)]}."""
+    modes = linearize(params).modal_set()
+    sc = Scenario(actuator=actuator, t_end_s=t_end_s)
+    shapers = shapers_for(modes, sc, turns="h2_turns" in strategies)
+    torsion = modes[-1].omega
+    out: dict[str, list[tuple[float, Metrics]]] = {s: [] for s in strategies}
+    for f in factors:
+        belt = params.replace(cable_lengths_m=tuple(lc / f**2 for lc in params.cable_lengths_m))
+        ratio = linearize(belt).modal_set()[-1].omega / torsion
+        for s in strategies:
+            motion, _ = motion_for(s, sc, shapers)
+            res = simulate(belt, motion, t_end_s, rtol=1e-7, atol=1e-10)
+            out[s].append((ratio, metrics(s, res, sc.settle_rad)))
+    return out

@@ -108,3 +108,11 @@ def test_turn_residual_plot_shows_the_closed_form(paper_linear):
     x, y = ax.lines[0].get_data()
     assert list(x) == [30.0, 180.0]
     assert y[1] == pytest.approx(30.0 * turn_residual(shaper.taps, 0.01, math.pi, w))
+
+
+def test_true_frequency_sweep_scales_the_belt(paper):
+    out = scenarios.sweep_true_frequencies(paper, [0.9, 1.0], strategies=("h2",), t_end_s=12.0)
+    (r_lo, m_lo), (r_one, m_one) = out["h2"]
+    assert r_lo == pytest.approx(0.9, rel=0.01) and r_one == pytest.approx(1.0, abs=1e-12)
+    # designed for the nominal belt: a 10 % slower belt is left with far more twist
+    assert m_lo.twist_pkpk_deg > 20 * m_one.twist_pkpk_deg
