@@ -25,6 +25,7 @@ from scipy.optimize import minimize, minimize_scalar
 
 from flyingbelt.modes import ModalSet, Mode
 from flyingbelt.shaping import InfeasibleShaperError, Shaper, design, design_time_optimal
+from flyingbelt.units import rad2deg
 
 #: Turn nodes stay within this fraction range of ω_s (below it, apart from it).
 NODE_RANGE = (0.3, 0.97)
@@ -103,7 +104,7 @@ def design_for_turns(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
     else:
         raise ValueError(
             f"{max_nodes} turn nodes leave a turn residual of {best:.3g} > level {level:g} for "
-            f"moves up to {math.degrees(max_move_rad):.0f}°: allow more nodes or a larger level")
+            f"moves up to {rad2deg(max_move_rad):.0f}°: allow more nodes or a larger level")
     final = with_nodes(modes, nodes)
     base = design_time_optimal(final, ts_s) if time_optimal else design(final, ts_s, s_f)
     kind = "time_optimal_turns" if time_optimal else "h2_turns"
