@@ -59,8 +59,9 @@ def _design_modes(args):
 def _swing_named(modes):
     """The modes, with the lowest one named "swing" if none is (``--omega`` gives no names)."""
     from flyingbelt.modes import ModalSet, Mode
+    from flyingbelt.shaping.turns import has_swing
 
-    if any(m.name.startswith("swing") for m in modes):
+    if has_swing(modes):
         return modes
     first = modes[0]
     return ModalSet((Mode(first.omega, first.xi, "swing", first.band, first.order),

@@ -31,7 +31,7 @@ from flyingbelt.modes import ModalSet
 from flyingbelt.params import BeltParams
 from flyingbelt.planning import constant_velocity, s_curve, shaped_reference, stepper
 from flyingbelt.shaping import Shaper, design, design_time_optimal
-from flyingbelt.shaping.turns import design_for_turns, turn_residual_path
+from flyingbelt.shaping.turns import design_for_turns, has_swing, turn_residual_path
 from flyingbelt.units import DEG, rad2deg
 
 STRATEGIES = ("constant_velocity", "polynomial", "time_optimal", "h2")
@@ -113,7 +113,7 @@ def shapers_for(modes: ModalSet, sc: Scenario, turns: bool = True) -> dict[str, 
     """The scenario's shapers; ``h2_turns`` only with ``turns`` and a mode named "swing"."""
     out = {"time_optimal": design_time_optimal(modes, sc.ts_s),
            "h2": design(modes, sc.ts_s, sc.s_f)}
-    if turns and any(m.name.startswith("swing") for m in modes):
+    if turns and has_swing(modes):
         out["h2_turns"] = design_for_turns(modes, sc.ts_s, sc.s_f, abs(sc.move_rad),
                                            sc.turn_level)
     return out
@@ -290,12 +290,12 @@ def sweep_stepper_accel(params: BeltParams, accels_rad_s2, strategies=("h2", "h2
     lags a moving target by about v²/(2a), a distortion that re-excites the belt (falling as
     1/a); the follower tracks exactly where the limits allow."""
     modes = linearize(params).modal_set()
-    shapers = shapers_for(modes, Scenario(), turns="h2_turns" in strategies)
+    base = Scenario()
+    shapers = shapers_for(modes, base, turns="h2_turns" in strategies)
     out: dict[tuple[str, str], list[Metrics]] = {}
     for mode in modes_of_stepper:
         for a in accels_rad_s2:
-            sc = Scenario(stepper_limits=(Scenario().stepper_limits[0], float(a)),
-                          stepper_mode=mode)
+            sc = Scenario(stepper_limits=(base.stepper_limits[0], float(a)), stepper_mode=mode)
             for s in strategies:
                 out.setdefault((s, mode), []).append(
                     residual_after(params, s, sc, shapers, t_end_s))
@@ -318,7 +318,5 @@ def sweep_true_frequencies(params: BeltParams, factors, strategies=("polynomial"
         belt = params.replace(cable_lengths_m=tuple(lc / f**2 for lc in params.cable_lengths_m))
         ratio = linearize(belt).modal_set()[-1].omega / torsion
         for s in strategies:
-            motion, _ = motion_for(s, sc, shapers)
-            res = simulate(belt, motion, t_end_s, rtol=1e-7, atol=1e-10)
-            out[s].append((ratio, metrics(s, res, sc.settle_rad)))
+            out[s].append((ratio, residual_after(belt, s, sc, shapers, t_end_s)))
     return out

@@ -400,12 +400,12 @@ void Controller::handle_line(const char* line, size_t n, char* out, size_t cap) 
 }
 
 void Controller::tick(float dt) {
-  const float accel = speed_steps(accel_deg_s2_);
+  const float accel = to_steps(accel_deg_s2_);
   if (state_ == State::kHoming) {
     // turn towards negative angles at the homing speed until the hall sensor fires
     const double goal = homing_start_ - 1.2 * units_.steps_per_rev();
     stepper_->run_speed(follower_.next(goal, stepper_->position(), goal, dt,
-                                       speed_steps(homing_deg_s_), accel));
+                                       to_steps(homing_deg_s_), accel));
     stepper_->run_for(dt);
     const double travel = fabs(double(homing_start_ - stepper_->position()));
     if (stepper_->hall()) {
@@ -434,7 +434,7 @@ void Controller::tick(float dt) {
     last_shaped_ = fir_.step(float(last_limited_));  // shaped position [steps]
     stepper_->run_speed(follower_.next(lroundf(last_shaped_), stepper_->position(),
                                        lround(last_limited_), dt,
-                                       speed_steps(max_speed_deg_s_), accel));
+                                       to_steps(max_speed_deg_s_), accel));
   } else {
     stepper_->run_speed(follower_.brake(dt, accel));
   }

@@ -159,7 +159,7 @@ class Controller {
   bool have_seq_ = false;
   bool homed_ = false;
   int32_t homing_start_ = 0;
-  float speed_steps(float deg_s) const { return float(units_.deg_to_steps(deg_s)); }
+  float to_steps(float deg) const { return float(units_.deg_to_steps(deg)); }  // and per s, s²
 };
 
 }  // namespace fb

@@ -90,16 +90,16 @@ def firmware_vs_shaper(trace: str | Path, shaper, n_frames: int):
 
 
 def firmware_vs_follower(trace: str | Path, n_frames: int, v_max_deg_s: float = 180.0,
-                         a_max_deg_s2: float = 720.0, steps_per_rev: int = 10_000):
+                         a_max_deg_s2: float = 720.0, steps_per_rev: int | None = None):
     """The stage's positions in the last ``n_frames`` ticks of a ``--trace`` file against the
     Python follower (``planning.follow_steps``) on the firmware's own shaped output, and their
     largest difference [steps]. The move must start from rest."""
     import numpy as np
 
-    from flyingbelt.planning import follow_steps
+    from flyingbelt.planning import STEPS_PER_REV, follow_steps
 
     rows = np.genfromtxt(trace, delimiter=",", names=True)[-n_frames:]
-    per_deg = steps_per_rev / 360.0
+    per_deg = (steps_per_rev or STEPS_PER_REV) / 360.0
     # the firmware rounds half away from zero (lroundf)
     targets = np.sign(rows["shaped_steps"]) * np.floor(np.abs(rows["shaped_steps"]) + 0.5)
     pos, _ = follow_steps(targets, rows["target_steps"], v_max_deg_s * per_deg,

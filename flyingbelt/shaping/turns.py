@@ -54,6 +54,11 @@ def worst_turn_residual(shaper: Shaper, omegas, max_move_rad: float, n_moves: in
     return max(turn_residual(shaper.taps, shaper.ts_s, d, w) for d in moves for w in omegas)
 
 
+def has_swing(modes: ModalSet, swing: str = "swing") -> bool:
+    """Whether a mode's name starts with ``swing`` (the modes a turn drags along)."""
+    return any(m.name.startswith(swing) for m in modes)
+
+
 def swing_omegas(modes: ModalSet, swing: str = "swing") -> list[float]:
     """The swing modes' frequencies: those whose name starts with ``swing``."""
     out = [m.omega for m in modes if m.name.startswith(swing)]
