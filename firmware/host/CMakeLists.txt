@@ -9,7 +9,9 @@ set(CORE ${CMAKE_CURRENT_SOURCE_DIR}/../core)
 # -ffp-contract=off: no fused multiply-add, so the FIR sums in float32 exactly as the Python
 # ShaperStream does (and as the ESP32's FPU, which has none for this code path).
 add_compile_options(-Wall -Wextra -Wno-unused-parameter -ffp-contract=off)
-add_library(fbcore STATIC ${CORE}/fb_core.cpp)
+# every .cpp of the core: one concept per file
+file(GLOB CORE_SOURCES CONFIGURE_DEPENDS ${CORE}/*.cpp)
+add_library(fbcore STATIC ${CORE_SOURCES})
 target_include_directories(fbcore PUBLIC ${CORE} ${CMAKE_CURRENT_SOURCE_DIR})
 add_executable(fb_virtual_board virtual_board.cpp)
 target_link_libraries(fb_virtual_board fbcore)

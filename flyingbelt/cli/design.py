@@ -1,0 +1,117 @@
+"""``flyingbelt design`` and ``header``: input shapers → coefficient files."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+ORDERS = {"zv": 0, "zvd": 1, "zvdd": 2}
+
+
+def _design_modes(args):
+    from flyingbelt.modes import ModalSet
+
+    if args.modes:
+        modes = ModalSet.load(args.modes)
+        return modes.with_order(ORDERS[args.order]) if args.order else modes
+    if not args.omega:
+        raise ValueError("give --omega (rad/s) or --modes FILE")
+    xi = args.xi if args.xi is not None else [0.0]
+    if len(xi) == 1:
+        xi = xi * len(args.omega)
+    if len(xi) != len(args.omega):
+        raise ValueError(f"got {len(args.omega)} --omega values but {len(xi)} --xi values")
+    return ModalSet.from_arrays(args.omega, xi, order=ORDERS[args.order or "zvd"])
+
+
+def _swing_named(modes):
+    """The modes, with the lowest one named "swing" if none is (``--omega`` gives no names)."""
+    from flyingbelt.modes import ModalSet, Mode
+    from flyingbelt.shaping.turns import has_swing
+
+    if has_swing(modes):
+        return modes
+    first = modes[0]
+    return ModalSet((Mode(first.omega, first.xi, "swing", first.band, first.order),
+                     *list(modes)[1:]))
+
+
+def cmd_design(args) -> int:
+    from flyingbelt.shaping import design, design_time_optimal
+    from flyingbelt.shaping.coeffs import save_xml
+    from flyingbelt.shaping.turns import design_for_turns, swing_omegas, worst_turn_residual
+    from flyingbelt.units import DEG
+
+    worst = None
+    modes = _design_modes(args)
+    if args.max_turn is not None:
+        shaper = design_for_turns(_swing_named(modes), args.ts, args.sf,
+                                  args.max_turn * DEG, time_optimal=args.time_optimal)
+        modes = shaper.modes  # the turn nodes are conditions of the shaper too
+        worst = worst_turn_residual(shaper, swing_omegas(modes), args.max_turn * DEG)
+    elif args.time_optimal:
+        shaper = design_time_optimal(modes, args.ts)
+    else:
+        shaper = design(modes, args.ts, args.sf, use_bands=args.bands)
+    if args.output:
+        save_xml(shaper, args.output)
+    residual = shaper.residual_at_modes()
+    if args.json:
+        print(json.dumps({"n_min": shaper.n_min, "n": shaper.n, "ts_s": shaper.ts_s,
+                          "s_f": shaper.s_f, "duration_s": shaper.duration_s,
+                          "h2_norm_sq": shaper.h2_norm_sq,
+                          "residual": dict(zip([m.name for m in modes], residual, strict=True)),
+                          "turn_residual": worst, "taps": shaper.taps.tolist()}))
+        return 0
+    print(f"{shaper.kind} shaper, Ts = {1e3 * shaper.ts_s:g} ms, s_f = {shaper.s_f}")
+    print(f"  n_min = {shaper.n_min} taps ({(shaper.n_min - 1) * shaper.ts_s:.2f} s), "
+          f"n = {shaper.n} taps, duration {shaper.duration_s:.2f} s, "
+          f"||h||^2 = {shaper.h2_norm_sq:.6g}")
+    for m, v in zip(modes, residual, strict=True):
+        lo, hi = shaper.band(m.omega, m.xi)
+        print(f"  {m.name:<10} omega {m.omega:.4f} rad/s, xi {m.xi:.4f}: residual {v:.2e}, "
+              f"residual <= 5 % for {lo:.3f}..{hi:.3f} rad/s")
+    if worst is not None:
+        print(f"  worst swing after a move of up to {args.max_turn:g} deg: R = {worst:.3g} "
+              "(metres of swing per metre of the CoM's offset from the axis)")
+    if args.output:
+        print(f"  written: {args.output}")
+    return 0
+
+
+def cmd_header(args) -> int:
+    from pathlib import Path
+
+    from flyingbelt.io import atomic_write_text
+    from flyingbelt.shaping import default_shaper
+    from flyingbelt.shaping.coeffs import to_c_header
+
+    text = to_c_header(default_shaper())
+    if args.output:
+        atomic_write_text(Path(args.output), text)
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def register(sub) -> None:
+    p = sub.add_parser("design",
+                       help="design an input shaper (time-optimal LP, then H2 QP) -> XML")
+    p.add_argument("--omega", type=float, nargs="+", metavar="RAD_S", help="modal frequencies")
+    p.add_argument("--xi", type=float, nargs="+", help="damping ratios (one, or one per mode)")
+    p.add_argument("--modes", metavar="FILE", help="a modes file (from `flyingbelt identify`)")
+    p.add_argument("--order", choices=list(ORDERS), help="robustness order (default zvd)")
+    p.add_argument("--ts", type=float, default=0.01, help="sampling period [s] (default 0.01)")
+    p.add_argument("--sf", type=float, default=0.15, help="smoothing factor in [0, 1]")
+    p.add_argument("--time-optimal", action="store_true", help="the LP shaper, no smoothing")
+    p.add_argument("--bands", action="store_true",
+                   help="robust over each mode's uncertainty band (from a modes file)")
+    p.add_argument("--max-turn", type=float, metavar="DEG",
+                   help="turn-robust: add turn nodes so that moves up to DEG leave (almost) no "
+                        "swing (the lowest mode is the swing unless one is named swing)")
+    p.add_argument("-o", "--output", metavar="XML", help="write the coefficient file")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p.set_defaults(func=cmd_design)
+    p = sub.add_parser("header", help="regenerate the firmware's default shaper header")
+    p.add_argument("-o", "--output", metavar="FILE", help="default: stdout")
+    p.set_defaults(func=cmd_header)
