@@ -3,7 +3,7 @@
 #pragma once
 #include <math.h>
 
-#include "fb_core.h"
+#include "board.h"
 
 namespace fb {
 

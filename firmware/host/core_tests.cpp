@@ -1,4 +1,7 @@
-// Unit tests of the firmware core (ctest). Run: fb_core_tests <data/vectors folder>
+// Unit tests of the firmware core (ctest): checksums, limiter, FIR vectors, store, commands,
+// idle return, follower, STOP. Run: fb_core_tests <data/vectors folder>
+// (link_tests.cpp: framing and sessions; store_tests.cpp: damaged flash; turns_tests.cpp:
+// months of turning.)
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -7,64 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "fb_core.h"
+#include "core_test.h"
+#include "default_shaper.h"
 #include "file_flash.h"
-#include "sim_stepper.h"
-
-static int g_failed = 0, g_checks = 0;
-#define CHECK(cond)                                                      \
-  do {                                                                   \
-    ++g_checks;                                                          \
-    if (!(cond)) {                                                       \
-      ++g_failed;                                                        \
-      fprintf(stderr, "%s:%d: CHECK failed: %s\n", __FILE__, __LINE__, #cond); \
-    }                                                                    \
-  } while (0)
-
-static std::string with_checksum(const std::string& s) {
-  char buf[8];
-  snprintf(buf, sizeof buf, "*%02X", fb::xor_checksum(s.data(), s.size()));
-  return s + buf;
-}
-
-struct Board {
-  fb::SimStepper stepper;
-  fb::RamFlash* flash;
-  fb::Controller* ctl;
-  char out[512];
-  explicit Board(fb::RamFlash* f) : flash(f), ctl(new fb::Controller(&stepper, f)) { ctl->boot(); }
-  ~Board() { delete ctl; }
-  std::string send(const std::string& line, bool checksum = true) {
-    const std::string l = checksum ? with_checksum(line) : line;
-    ctl->handle_line(l.data(), l.size(), out, sizeof out);
-    return out;
-  }
-};
-
-static std::string hex_taps(const std::vector<float>& t, size_t from, size_t k) {
-  std::string s;
-  char b[9];
-  for (size_t i = from; i < from + k && i < t.size(); ++i) {
-    uint32_t bits;
-    memcpy(&bits, &t[i], 4);
-    snprintf(b, sizeof b, "%08x", bits);
-    s += b;
-  }
-  return s;
-}
-
-static bool upload(Board& b, const std::vector<float>& taps, size_t cut = SIZE_MAX) {
-  const uint32_t crc = fb::crc32(reinterpret_cast<const uint8_t*>(taps.data()), taps.size() * 4);
-  char cmd[64];
-  snprintf(cmd, sizeof cmd, "UB %zu %08x", taps.size(), crc);
-  if (b.send(cmd).rfind("OK", 0) != 0) return false;
-  for (size_t i = 0; i < taps.size(); i += 16) {
-    if (i >= cut) return false;
-    if (b.send("UC " + std::to_string(i) + " " + hex_taps(taps, i, 16)).rfind("OK", 0) != 0)
-      return false;
-  }
-  return b.send("UE").rfind("OK UE", 0) == 0;
-}
 
 static void test_crc() {
   const char* s = "123456789";
@@ -126,77 +74,125 @@ static void test_fir_vectors(const std::string& dir) {
 }
 
 static void test_store_faults() {
-  fb::RamFlash flash;
+  TestFlash flash;
   Board b(&flash);
   const uint32_t crc0 = b.ctl->store().crc();  // the built-in default
+  CHECK(crc0 == DEFAULT_SHAPER_CRC32);
   std::vector<float> taps(40, 1.0f / 40);
   CHECK(upload(b, taps));
   const uint32_t crc1 = b.ctl->store().crc();
-  CHECK(crc1 != crc0 && b.ctl->store().size() == 40);
-  // a cut upload, a corrupt chunk, a wrong CRC: the active set stays
+  CHECK(crc1 == taps_crc(taps) && crc1 != crc0 && b.ctl->store().size() == 40);
+  // a cut upload: UE before all taps arrived is refused as incomplete, and voids the upload
   std::vector<float> other(32, 1.0f / 32);
   CHECK(!upload(b, other, 16));
-  CHECK(b.send("UE").rfind("ERR 7", 0) == 0 || b.send("UE").rfind("ERR 6", 0) == 0);
+  CHECK(b.status().field("upload") == "16");
+  CHECK(is_err(b.send("UE"), 6, "UPLOAD_STATE", "UE"));
+  CHECK(b.status().field("upload") == "0");
   CHECK(b.ctl->store().crc() == crc1);
-  CHECK(b.send("UB 32 deadbeef").rfind("OK", 0) == 0);
-  CHECK(b.send("UC 0 " + hex_taps(other, 0, 16)).rfind("OK", 0) == 0);
-  CHECK(b.send("UC 16 " + hex_taps(other, 16, 16)).rfind("OK", 0) == 0);
-  CHECK(b.send("UE").rfind("ERR 7 CRC", 0) == 0);
+  // a wrong CRC
+  CHECK(is_ok(b.send("UB 32 deadbeef"), "UB"));
+  CHECK(is_ok(b.send("UC 0 " + hex_taps(other, 0, 16)), "UC"));
+  CHECK(is_ok(b.send("UC 16 " + hex_taps(other, 16, 16)), "UC"));
+  CHECK(is_err(b.send("UE"), 7, "CRC", "UE"));
   CHECK(b.ctl->store().crc() == crc1);
-  CHECK(b.send("UB 32 00000000").rfind("OK", 0) == 0);
-  CHECK(b.send("UC 16 " + hex_taps(other, 0, 16)).rfind("ERR 6", 0) == 0);  // out of order
-  CHECK(b.send("UB 2 00000000").rfind("OK", 0) == 0);
-  CHECK(b.send("UC 0 7fc00000").rfind("ERR 5", 0) == 0);  // a NaN tap
-  CHECK(b.send("UB 5000 00000000").rfind("ERR 8", 0) == 0);  // above kMaxTaps
-  flash.fail_next = true;
-  CHECK(!upload(b, other));  // the flash write fails: nothing activates
+  CHECK(is_ok(b.send("UB 32 00000000"), "UB"));
+  CHECK(is_err(b.send("UC 16 " + hex_taps(other, 0, 16)), 6, "UPLOAD_STATE", "UC"));  // order
+  CHECK(is_ok(b.send("UB 2 00000000"), "UB"));
+  CHECK(is_err(b.send("UC 0 7fc00000"), 5, "RANGE", "UC"));  // a NaN tap
+  CHECK(is_err(b.send("UB 5000 00000000"), 8, "SIZE", "UB"));  // above kMaxTaps
+  // taps that do not sum to 1, with a matching CRC
+  std::vector<float> half(16, 0.5f / 16);
+  char ub[64];
+  snprintf(ub, sizeof ub, "UB 16 %08x", taps_crc(half));
+  CHECK(is_ok(b.send(ub), "UB") && is_ok(b.send("UC 0 " + hex_taps(half, 0, 16)), "UC"));
+  const Reply sum = b.send("UE");
+  CHECK(is_err(sum, 5, "RANGE", "UE") && sum.text.find("sum to 1") != std::string::npos);
+  flash.fail_next = true;  // the flash write fails: nothing activates
+  CHECK(!upload(b, other));
   CHECK(b.ctl->store().crc() == crc1);
+  CHECK(b.status().field("store") == "flash");
   // a restart (a new controller on the same flash) keeps the committed set
   Board again(&flash);
   CHECK(again.ctl->store().crc() == crc1 && again.ctl->store().size() == 40);
+  CHECK(again.status().field("store") == "flash" && again.status().field("errors") == "0");
+}
+
+// The commands that move the stage or change what is stored need a checksum (the whole code
+// token is compared: "ERR 10 BUSY" is not "ERR 1 CHECKSUM"), before and after homing.
+static void test_checksum_required() {
+  fb::RamFlash flash;
+  Board b(&flash);
+  CHECK(is_err(b.send("T 1 10", false), 1, "CHECKSUM", "T"));
+  CHECK(is_err(b.send("T 1 10*00", false), 1, "CHECKSUM", "-"));  // a wrong one
+  CHECK(is_err(b.send("T 1 10"), 10, "BUSY", "T"));  // checksummed, but not homed yet
+  CHECK(b.home());
+  const int32_t before = b.ctl->target_steps();
+  const uint32_t frames = b.ctl->frames();
+  CHECK(is_err(b.send("T 1 90", false), 1, "CHECKSUM", "T"));
+  CHECK(b.ctl->target_steps() == before && b.ctl->frames() == frames);  // nothing moved
+  CHECK(b.ctl->state() == fb::State::kIdle);
+  for (const char* line : {"HOME", "IDLE 10 5", "LIMITS -90 90 100 500", "UB 16 00000000",
+                           "UC 0 3f800000", "UE"}) {
+    std::string cmd(line);
+    cmd = cmd.substr(0, cmd.find(' '));
+    CHECK(is_err(b.send(line, false), 1, "CHECKSUM", cmd.c_str()));
+  }
+  CHECK(b.ctl->state() == fb::State::kIdle);  // HOME without a checksum did not start homing
+  CHECK(is_ok(b.send("T 1 90"), "T"));
+  CHECK(b.ctl->target_steps() == 2500);
 }
 
 static void test_protocol_faults() {
   fb::RamFlash flash;
   Board b(&flash);
-  CHECK(b.send("HELLO 1", false).rfind("OK HELLO 1", 0) == 0);
-  CHECK(b.send("HELLO 2", false).rfind("ERR 11", 0) == 0);
-  CHECK(b.send("HELLO nan", false).rfind("ERR 4", 0) == 0);  // found by the fuzzer (UB)
-  CHECK(b.send("HELLO 1e99", false).rfind("ERR 4", 0) == 0);
-  CHECK(b.send("T 1 10", false).rfind("ERR 1", 0) == 0);  // moving needs a checksum
-  CHECK(b.send("T 1 10*00", false).rfind("ERR 1", 0) == 0);
-  CHECK(b.send("T 1 10").rfind("ERR 10", 0) == 0);  // not homed yet
-  CHECK(b.send("HOME").rfind("OK HOME", 0) == 0);
-  for (int k = 0; k < 6000 && b.ctl->state() == fb::State::kHoming; ++k) b.ctl->tick(0.01f);
-  CHECK(b.ctl->state() == fb::State::kIdle);
-  CHECK(b.send("T 1 10").rfind("OK T 1", 0) == 0);
+  const Reply hello = b.send("HELLO 1", false);
+  CHECK(is_ok(hello, "HELLO") && !hello.fields.empty() && hello.fields[0] == "1");
+  CHECK(is_err(b.send("HELLO 2", false), 11, "VERSION", "HELLO"));
+  CHECK(is_err(b.send("HELLO nan", false), 4, "ARGS", "HELLO"));  // found by the fuzzer (UB)
+  CHECK(is_err(b.send("HELLO 1e99", false), 4, "ARGS", "HELLO"));
+  CHECK(is_err(b.send("HELLO 1.0", false), 4, "ARGS", "HELLO"));
+  CHECK(is_err(b.send("FLY 1"), 3, "UNKNOWN", "FLY"));
+  CHECK(b.home());
+  CHECK(is_ok(b.send("T 1 10"), "T"));
   const int32_t held = b.ctl->target_steps();
-  for (const char* bad : {"T 2 nan", "T 2 inf", "T 2 -inf", "T 2 1e9", "T 2 ten", "T x 1"})
-    CHECK(b.send(bad).rfind("ERR", 0) == 0);
+  CHECK(held == 277);  // 10° of 10000 steps per revolution (277.8), truncated
+  for (const char* bad : {"T 2 nan", "T 2 inf", "T 2 -inf", "T 2 1e9"})
+    CHECK(is_err(b.send(bad), 5, "RANGE", "T"));
+  for (const char* bad : {"T 2 ten", "T x 1", "T 2 0x10", "T -2 1", "T 2", "T 2 1 3", "T 2 1e"})
+    CHECK(is_err(b.send(bad), 4, "ARGS", "T"));
   CHECK(b.ctl->target_steps() == held);  // the motor holds its last valid target
   std::string big(300, 'A');
-  b.ctl->handle_line(big.data(), big.size(), b.out, sizeof b.out);
-  CHECK(strncmp(b.out, "ERR 2", 5) == 0);
+  char out[512];
+  b.ctl->handle_line(big.data(), big.size(), out, sizeof out);
+  CHECK(is_err(parse_reply(out), 2, "TOO_LONG", "-"));
   srand(7);
+  int replies = 0, blank = 0;
   for (int k = 0; k < 2000; ++k) {  // random bytes never crash and never move the target
     char junk[80];
     const size_t n = size_t(rand() % 79);
     for (size_t i = 0; i < n; ++i) junk[i] = char(rand() % 256);
-    b.ctl->handle_line(junk, n, b.out, sizeof b.out);
-    CHECK(strncmp(b.out, "ERR", 3) == 0 || strncmp(b.out, "OK", 2) == 0);
+    b.ctl->handle_line(junk, n, out, sizeof out);
+    if (fb::LineReader::check(junk, n) == fb::LineReader::Event::kEmpty) {
+      ++blank;
+      CHECK(out[0] == '\0');  // no reply to a blank line
+    } else {
+      ++replies;
+      const Reply r = parse_reply(out);
+      CHECK(r.checksum_ok && (r.ok || r.code > 0));
+    }
   }
+  CHECK(blank > 0 && replies > 1900);
   CHECK(b.ctl->target_steps() == held);
-  CHECK(b.send("T 3 20").rfind("OK T 3", 0) == 0);  // and the link still works
-  CHECK(b.send("STATUS", false).find("gaps=1") != std::string::npos);
+  CHECK(is_ok(b.send("T 3 20"), "T"));  // and the link still works
+  CHECK(b.status().field("gaps") == "1");
 }
 
 static void test_idle_return() {
   fb::RamFlash flash;
   Board b(&flash);
-  b.send("HOME");
-  for (int k = 0; k < 6000 && b.ctl->state() == fb::State::kHoming; ++k) b.ctl->tick(0.01f);
-  CHECK(b.send("IDLE 45 2").rfind("OK IDLE", 0) == 0);
-  CHECK(b.send("T 1 90").rfind("OK", 0) == 0);
+  CHECK(b.home());
+  CHECK(is_ok(b.send("IDLE 45 2"), "IDLE"));
+  CHECK(is_ok(b.send("T 1 90"), "T"));
   for (int k = 0; k < 150; ++k) b.ctl->tick(0.01f);
   CHECK(b.ctl->state() == fb::State::kRun);
   for (int k = 0; k < 100; ++k) b.ctl->tick(0.01f);
@@ -242,18 +238,50 @@ static void test_follower() {
   CHECK(g.limited > 0);
 }
 
+// The tracking branch keeps the acceleration limit: a reference whose tracking speed would
+// change by more than a·dt in one tick falls back (counted in `limited`, |Δv| ≤ a·dt) even
+// though its speed is within v_max and it could stop; one accelerating at 0.99·a is tracked
+// exactly, every tick.
+static void test_follower_tracking_accel() {
+  const float dt = 0.01f, vmax = 50000.0f, acc = 20000.0f;  // a·dt = 200 steps/s per tick
+  fb::Follower f;
+  const float v = f.next(5.0, 0.0, 1e9, dt, vmax, acc);  // tracking would need 500 steps/s
+  CHECK(f.limited == 1);
+  CHECK(fabsf(v) <= acc * dt * 1.000001f && v > 0.0f);
+  fb::Follower g;  // from rest, x(t) = a't²/2 sampled per tick: Δv = a'·dt per tick
+  const double a1 = 0.99 * acc;
+  double x = 0.0, worst = 0.0;
+  float v_prev = 0.0f, max_dv = 0.0f;
+  for (int k = 1; k <= 200; ++k) {
+    const double r = 0.5 * a1 * (k * dt) * (k * dt);
+    const float vk = g.next(r, x, 1e12, dt, vmax, acc);
+    max_dv = fmaxf(max_dv, fabsf(vk - v_prev));
+    v_prev = vk;
+    x += double(vk) * dt;
+    worst = fmax(worst, fabs(x - r));
+  }
+  CHECK(g.limited == 0);
+  CHECK(worst < 1e-3);  // at the reference by the next tick, to float32 speed rounding
+  CHECK(max_dv > 0.98f * acc * dt && max_dv <= acc * dt);  // close to, never above, the limit
+  fb::Follower h;  // the same at 1.05·a: beyond the limit, so it cannot track every tick
+  x = 0.0;
+  for (int k = 1; k <= 50; ++k) {
+    const double r = 0.5 * 1.05 * acc * (k * dt) * (k * dt);
+    x += double(h.next(r, x, 1e12, dt, vmax, acc)) * dt;
+  }
+  CHECK(h.limited > 0);
+}
+
 // STOP in the middle of a move brakes at the acceleration limit to a standstill.
 static void test_stop_brakes() {
   fb::RamFlash flash;
   Board b(&flash);
-  b.send("HOME");
-  for (int k = 0; k < 6000 && b.ctl->state() == fb::State::kHoming; ++k) b.ctl->tick(0.01f);
-  CHECK(b.ctl->state() == fb::State::kIdle);
-  CHECK(b.send("LIMITS -720 720 180 720").rfind("OK", 0) == 0);
-  CHECK(b.send("T 1 170").rfind("OK", 0) == 0);
+  CHECK(b.home());
+  CHECK(is_ok(b.send("LIMITS -720 720 180 720"), "LIMITS"));
+  CHECK(is_ok(b.send("T 1 170"), "T"));
   for (int k = 0; k < 150; ++k) b.ctl->tick(0.01f);
   CHECK(b.stepper.velocity() > 100.0);  // moving
-  CHECK(b.send("STOP", false).rfind("OK STOP", 0) == 0);
+  CHECK(is_ok(b.send("STOP", false), "STOP"));
   double v_prev = b.stepper.velocity();
   bool smooth = true;
   for (int k = 0; k < 200; ++k) {
@@ -275,10 +303,11 @@ int main(int argc, char** argv) {
   test_limiter();
   test_fir_vectors(dir);
   test_store_faults();
+  test_checksum_required();
   test_protocol_faults();
   test_idle_return();
   test_follower();
+  test_follower_tracking_accel();
   test_stop_brakes();
-  printf("%d passed, %d failed\n", g_checks - g_failed, g_failed);
-  return g_failed == 0 ? 0 : 1;
+  return test_summary();
 }

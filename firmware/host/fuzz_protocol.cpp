@@ -1,6 +1,7 @@
-// libFuzzer target: arbitrary bytes, split into lines, into a fresh Controller.
-// Invariants: every reply is OK… or ERR…; the active shaper changes only with an "OK UE" reply;
-// no crash, no undefined behaviour (built with ASan + UBSan by fuzz.sh).
+// libFuzzer target: arbitrary bytes into a fresh Controller through Controller::feed, one byte
+// at a time as a board receives them (a tick after every reply).
+// Invariants: every reply is OK… or ERR…, ends in '\n' and fits kMaxReply; the active shaper
+// changes only with an "OK UE" reply; no crash, no undefined behaviour (ASan + UBSan, fuzz.sh).
 #include <stdlib.h>
 #include <string.h>
 
@@ -16,17 +17,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   alignas(fb::Controller) static unsigned char mem[sizeof(fb::Controller)];
   fb::Controller* ctl = new (mem) fb::Controller(&stepper, &flash);
   ctl->boot();
-  char out[512];
-  size_t start = 0;
+  char out[fb::kMaxReply];
   for (size_t i = 0; i <= size; ++i) {
-    if (i == size || data[i] == '\n') {
-      const uint32_t before = ctl->store().crc();
-      ctl->handle_line(reinterpret_cast<const char*>(data + start), i - start, out, sizeof out);
-      if (strncmp(out, "OK", 2) != 0 && strncmp(out, "ERR", 3) != 0) abort();
-      if (ctl->store().crc() != before && strncmp(out, "OK UE", 5) != 0) abort();
-      ctl->tick(0.01f);
-      start = i + 1;
-    }
+    const uint32_t before = ctl->store().crc();
+    const size_t n = ctl->feed(i < size ? char(data[i]) : '\n', out, sizeof out);
+    if (n == 0) continue;
+    if (strncmp(out, "OK", 2) != 0 && strncmp(out, "ERR", 3) != 0) abort();
+    if (out[n - 1] != '\n' || n >= sizeof out || strlen(out) != n) abort();
+    if (ctl->store().crc() != before && strncmp(out, "OK UE", 5) != 0) abort();
+    ctl->tick(0.01f);
   }
   ctl->~Controller();
   return 0;

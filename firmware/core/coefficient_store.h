@@ -1,0 +1,57 @@
+// Persistent shaper coefficients: an upload is staged in RAM and becomes active only whole.
+//
+//   UB n crc ts ──► staging (RAM) ◄── UC chunks, in order
+//                      │ UE: all n taps, CRC-32 matches, taps ≥ 0, Σh = 1 ± 1e-3
+//                      ▼
+//               flash.write(blob) ──ok──► active set        (a failed write: the old set stays)
+//
+//   blob = "FBS1", n, ts_us, crc(taps), taps[n] (float32 LE), crc32(everything before)
+//
+// An upload cut anywhere, a corrupt chunk, a wrong CRC or a restart before UE leaves the active
+// set (and flash) untouched. At boot, load() says where the active set came from:
+//   kFlash   a valid set was read (or one was committed since),
+//   kDefault nothing was stored: the built-in default runs,
+//   kCorrupt something was stored but is not a valid set for this board (zero-length,
+//            truncated, zeroed, a flipped bit, trailing bytes, another tick): the default runs.
+// Any damage is caught by the blob's length and CRC-32 (and the taps' own CRC), never taken for
+// a valid set. The flash's write is atomic (NVS, the host's file flash), so a power cut during
+// UE leaves the old or the new blob.
+#pragma once
+#include <stddef.h>
+#include <stdint.h>
+
+#include "board.h"
+#include "constants.h"
+#include "errors.h"
+
+namespace fb {
+
+enum class StoreSource : int { kDefault = 0, kFlash = 1, kCorrupt = 2 };
+const char* source_name(StoreSource s);  // "default", "flash", "corrupt"
+
+class CoefficientStore {
+ public:
+  Outcome begin(uint32_t n, uint32_t crc, uint32_t ts_us);
+  Outcome chunk(uint32_t index, const float* taps, size_t k);
+  Outcome commit(Flash* flash);  // verify count, CRC and taps, write flash, then activate
+  void abort() { staging_ = false; }
+  StoreSource load(Flash* flash);  // the active set from flash if valid, else the default
+  void load_default();
+  const float* taps() const { return active_; }
+  uint32_t size() const { return n_; }
+  uint32_t crc() const { return crc_; }
+  uint32_t ts_us() const { return ts_us_; }
+  StoreSource source() const { return source_; }
+  bool staging() const { return staging_; }
+  uint32_t received() const { return received_; }
+
+ private:
+  float active_[kMaxTaps] = {1.0f};
+  float stage_[kMaxTaps] = {0.0f};
+  uint32_t n_ = 1, crc_ = 0, ts_us_ = kTickMicros;
+  uint32_t sn_ = 0, scrc_ = 0, sts_ = 0, received_ = 0;
+  bool staging_ = false;
+  StoreSource source_ = StoreSource::kDefault;
+};
+
+}  // namespace fb
