@@ -1,0 +1,173 @@
+// Months of turning: the limiter takes the shortest way from where the stage is, and whole turns
+// are re-based away, so step counts stay bounded and the float32 FIR keeps its precision however
+// many turns accumulate. Run: fb_turns_tests
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+
+#include <string>
+#include <vector>
+
+#include "core_test.h"
+
+static const double kRev = 10000.0;  // steps per stage revolution (200 × 10 × 5)
+
+// One target frame as a host sends it ("T <seq> <deg>", 4 decimals, checksummed), then a tick.
+struct Streamer {
+  Board& b;
+  uint32_t seq = 0;
+  bool ok = true;
+  double max_abs = 0.0;  // the largest |step value| the core held (position, target, shaped)
+  explicit Streamer(Board& board) : b(board) {}
+  void frame(double deg) {
+    char line[64], out[fb::kMaxReply];
+    const int n = snprintf(line, sizeof line, "T %lu %.4f", (unsigned long)seq++, deg);
+    const int m = snprintf(line + n, sizeof line - size_t(n), "*%02X",
+                           fb::xor_checksum(line, size_t(n)));
+    b.ctl->handle_line(line, size_t(n + m), out, sizeof out);
+    ok = ok && strncmp(out, "OK T ", 5) == 0;
+    tick();
+  }
+  void tick() {
+    b.ctl->tick(0.01f);
+    max_abs = fmax(max_abs, fabs(double(b.stepper.position())));
+    max_abs = fmax(max_abs, fabs(double(b.ctl->target_steps())));
+    max_abs = fmax(max_abs, fabs(double(b.ctl->shaped_steps())));
+  }
+  double abs_pos() const { return b.ctl->unwrapped(b.stepper.position()); }
+};
+
+static double wrap180(double deg) { return deg - 360.0 * floor(deg / 360.0 + 0.5); }
+
+// rms of the shaped reference's second difference [steps] over `ticks` ticks at constant speed
+// (a ramp, shaped, is a ramp: what is left is float32 rounding)
+static double shaped_noise(Streamer& s, double& angle, double step_deg, int ticks) {
+  double prev2 = 0, prev1 = 0, sum = 0;
+  int n = 0;
+  for (int k = 0; k < ticks; ++k) {
+    angle += step_deg;
+    s.frame(wrap180(angle));
+    const double y = s.b.ctl->unwrapped(s.b.ctl->shaped_steps());
+    if (k >= 2) {
+      const double d2 = y - 2 * prev1 + prev2;
+      sum += d2 * d2, ++n;
+    }
+    prev2 = prev1, prev1 = y;
+  }
+  return sqrt(sum / n);
+}
+
+// 7000 net turns at 60°/s with the default 474-tap shaper (the visitor circling for a day):
+// the stage ends within a step of the target, every value the core holds stays within ±2 rev,
+// and the shaped reference is as smooth after 7000 turns as after the first.
+static void test_seven_thousand_turns() {
+  TestFlash flash;
+  Board b(&flash);
+  CHECK(b.home());
+  CHECK(is_ok(b.send("IDLE 0 86400"), "IDLE"));
+  Streamer s(b);
+  const double step = 0.6;  // degrees per 10 ms tick = 60°/s
+  double angle = 0.0;
+  for (int k = 0; k < 600; ++k) angle += step, s.frame(wrap180(angle));  // up to speed
+  const double noise_first = shaped_noise(s, angle, step, 6000);
+  const long total = long(7000 * 360 / step);
+  while (long(angle / step + 0.5) < total - 6000) angle += step, s.frame(wrap180(angle));
+  const double noise_last = shaped_noise(s, angle, step, 6000);
+  for (int k = 0; k < 1500; ++k) s.frame(wrap180(angle));  // hold the last target: settle
+  const double goal = angle * kRev / 360.0;  // the absolute target [steps]
+  const double err = fabs(s.abs_pos() - goal);
+  printf("7000 turns: turns=%ld pos=%ld, final error %.3f steps, shaped-reference noise "
+         "%.4f -> %.4f steps rms, largest |step value| %.0f, limited %lu\n",
+         long(b.ctl->turns()), long(b.stepper.position()), err, noise_first, noise_last,
+         s.max_abs, (unsigned long)b.ctl->follower().limited);
+  CHECK(s.ok);
+  CHECK(b.ctl->turns() >= 6999 && b.ctl->turns() <= 7000);
+  CHECK(err < 1.0);
+  CHECK(s.max_abs < 2 * kRev);
+  CHECK(noise_last < 2.0 * noise_first + 0.01);
+  CHECK(noise_last < 0.1);
+  CHECK(b.ctl->follower().limited == 0);  // 60°/s, smooth: tracked exactly all along
+  CHECK(b.status().field("turns") == std::to_string(b.ctl->turns()));
+  CHECK(fabs(atof(b.status().field("pos").c_str())) < kRev);
+}
+
+// Random targets anywhere in ±180° at 100 Hz: each limited target is within half a turn of the
+// stage, and the stage does not wind up (the old rule, from the previous target, walked ~30 turns).
+static void test_random_targets_do_not_wind_up() {
+  TestFlash flash;
+  Board b(&flash);
+  CHECK(b.home());
+  Streamer s(b);
+  srand(11);
+  double worst_gap = 0.0;
+  for (int k = 0; k < 20000; ++k) {
+    const double deg = -180.0 + 360.0 * double(rand()) / RAND_MAX;
+    const double p = b.stepper.position();
+    s.frame(deg);
+    // the limiter chose the step target nearest to where the stage was when the frame came
+    worst_gap = fmax(worst_gap, fabs(double(b.ctl->target_steps()) - p));
+  }
+  const double net = s.abs_pos() / kRev;
+  printf("random targets: net %.3f turns, worst |target - stage| %.0f steps\n", net, worst_gap);
+  CHECK(s.ok);
+  CHECK(worst_gap <= kRev / 2 + 1);
+  CHECK(fabs(net) < 0.5);
+  CHECK(s.max_abs < 2 * kRev);
+}
+
+// Re-basing is invisible to the motion: the absolute position moves continuously across it, and
+// it happens only while the range is unlimited.
+static void test_rebase_is_continuous_and_only_unlimited() {
+  TestFlash flash;
+  Board b(&flash);
+  CHECK(b.home());
+  Streamer s(b);
+  double angle = 0.0, prev = s.abs_pos(), worst_jump = 0.0;
+  int rebases = 0;
+  int32_t turns = b.ctl->turns();
+  for (int k = 0; k < 12000; ++k) {  // 20 turns backwards at 60°/s
+    angle -= 0.6;
+    s.frame(wrap180(angle));
+    worst_jump = fmax(worst_jump, fabs(s.abs_pos() - prev));
+    prev = s.abs_pos();
+    rebases += b.ctl->turns() != turns;
+    turns = b.ctl->turns();
+  }
+  CHECK(rebases == 19 || rebases == 20);  // once per turn, on a whole turn
+  CHECK(b.ctl->turns() <= -19 && b.ctl->turns() >= -20);
+  CHECK(worst_jump <= 60.0 / 360.0 * kRev * 0.01 + 1.0);  // one tick's travel at 60°/s
+  CHECK(s.max_abs < 2 * kRev);
+  // a limited range: no re-basing (the range keeps the count bounded)
+  Board c(&flash);
+  CHECK(c.home());
+  CHECK(is_ok(c.send("LIMITS -1080 1080 180 720"), "LIMITS"));
+  Streamer t(c);
+  angle = 0.0;
+  for (int k = 0; k < 6000; ++k) angle += 0.6, t.frame(wrap180(angle));  // 10 turns asked
+  CHECK(c.ctl->turns() == 0);
+  CHECK(c.ctl->target_steps() <= 3 * kRev && c.stepper.position() <= 3 * kRev + 1);
+  CHECK(t.max_abs > kRev);  // it did go beyond a turn: re-basing would have fired
+}
+
+// The FIR's shift subtracts the same value from every sample of its history: with taps and
+// inputs that float32 holds exactly, the output moves by exactly that value.
+static void test_fir_shift() {
+  static fb::Fir fir, moved;
+  const std::vector<float> taps(4, 0.25f);
+  fir.set_taps(taps.data(), taps.size(), 12000.0f);
+  for (int k = 0; k < 30; ++k) fir.step(12000.0f + float(4 * k));
+  moved = fir;
+  moved.shift(10000.0f);
+  for (int k = 30; k < 33; ++k) {
+    const float a = fir.step(12000.0f + float(4 * k)), b = moved.step(2000.0f + float(4 * k));
+    CHECK(a - 10000.0f == b);
+  }
+}
+
+int main() {
+  test_fir_shift();
+  test_rebase_is_continuous_and_only_unlimited();
+  test_random_targets_do_not_wind_up();
+  test_seven_thousand_turns();
+  return test_summary();
+}
