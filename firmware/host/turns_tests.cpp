@@ -123,7 +123,7 @@ static void test_rebase_is_continuous_and_only_unlimited() {
   CHECK(b.home());
   Streamer s(b);
   double angle = 0.0, prev = s.abs_pos(), worst_jump = 0.0;
-  int rebases = 0;
+  int rebases = 0, stalled = 0;
   int32_t turns = b.ctl->turns();
   for (int k = 0; k < 12000; ++k) {  // 20 turns backwards at 60°/s
     angle -= 0.6;
@@ -131,9 +131,12 @@ static void test_rebase_is_continuous_and_only_unlimited() {
     worst_jump = fmax(worst_jump, fabs(s.abs_pos() - prev));
     prev = s.abs_pos();
     rebases += b.ctl->turns() != turns;
+    // the stepper keeps stepping between ticks at the follower's speed, re-based or not
+    stalled += b.stepper.velocity() != double(b.ctl->follower().v);
     turns = b.ctl->turns();
   }
   CHECK(rebases == 19 || rebases == 20);  // once per turn, on a whole turn
+  CHECK(stalled == 0);
   CHECK(b.ctl->turns() <= -19 && b.ctl->turns() >= -20);
   CHECK(worst_jump <= 60.0 / 360.0 * kRev * 0.01 + 1.0);  // one tick's travel at 60°/s
   CHECK(s.max_abs < 2 * kRev);
