@@ -150,6 +150,25 @@ static void test_rebase_is_continuous_and_only_unlimited() {
   CHECK(c.ctl->turns() == 0);
   CHECK(c.ctl->target_steps() <= 3 * kRev && c.stepper.position() <= 3 * kRev + 1);
   CHECK(t.max_abs > kRev);  // it did go beyond a turn: re-basing would have fired
+  // a range set after turns were re-based away is the stage's range from home: the stage
+  // unwinds into it (3 turns back), and no re-basing happens any more
+  Board d(&flash);
+  CHECK(d.home());
+  Streamer u(d);
+  angle = 0.0;
+  for (int k = 0; k < 1800; ++k) angle += 0.6, u.frame(wrap180(angle));  // 3 turns
+  for (int k = 0; k < 600; ++k) u.frame(wrap180(angle));
+  CHECK(d.ctl->turns() == 3);
+  CHECK(is_ok(d.send("LIMITS -90 90 180 720"), "LIMITS"));
+  for (int k = 0; k < 3000; ++k) u.frame(45.0);
+  CHECK(fabs(u.abs_pos() - 1250.0) < 1.0);  // 45° from home, not 3 turns + 45°
+  CHECK(d.ctl->turns() == 3);
+  CHECK(fabs(d.ctl->unwrapped(d.ctl->target_steps()) - 1250.0) < 1.0);
+  // and back to unlimited (LIMITS with the unlimited range): re-basing resumes
+  CHECK(is_ok(d.send("LIMITS -1e12 1e12 180 720"), "LIMITS"));
+  for (int k = 0; k < 300; ++k) u.frame(45.0);
+  CHECK(d.ctl->turns() == 1 && d.stepper.position() == 1250 - 10000);  // trunc(-2.875) = -2
+  CHECK(fabs(u.abs_pos() - 1250.0) < 1.0);
 }
 
 // The FIR's shift subtracts the same value from every sample of its history: with taps and
