@@ -213,8 +213,11 @@ Outcome Controller::cmd_limits(Fields& f, char* out, size_t cap) {
   if (!(isfinite(v) && v > 0 && v <= 3600)) return refuse(Err::kRange, "speed must be 0..3600 deg/s");
   if (!(isfinite(a) && a > 0 && a <= 36000))
     return refuse(Err::kRange, "accel must be 0..36000 deg/s2");
-  limiter_.min_steps = units_.deg_to_steps(lo);
-  limiter_.max_steps = units_.deg_to_steps(hi);
+  // the range is the stage's (from home); the limiter works in the re-based frame
+  const double off = double(turns_) * units_.steps_per_rev();
+  const double lo_s = units_.deg_to_steps(lo), hi_s = units_.deg_to_steps(hi);
+  limiter_.min_steps = lo_s <= -Limiter::kUnlimited ? -Limiter::kUnlimited : lo_s - off;
+  limiter_.max_steps = hi_s >= Limiter::kUnlimited ? Limiter::kUnlimited : hi_s - off;
   max_speed_deg_s_ = float(v), accel_deg_s2_ = float(a);
   reply_ok(out, cap, "LIMITS");
   return kDone;
