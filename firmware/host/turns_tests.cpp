@@ -71,7 +71,12 @@ static void test_seven_thousand_turns() {
   for (int k = 0; k < 600; ++k) angle += step, s.frame(wrap180(angle));  // up to speed
   const double noise_first = shaped_noise(s, angle, step, 6000);
   const long total = long(7000 * 360 / step);
-  while (long(angle / step + 0.5) < total - 6000) angle += step, s.frame(wrap180(angle));
+  for (long k = 0; long(angle / step + 0.5) < total - 6600; ++k) {  // frames at 10 Hz here
+    angle += step;
+    if (k % 10 == 0) s.frame(wrap180(angle));
+    else s.tick();
+  }
+  for (int k = 0; k < 600; ++k) angle += step, s.frame(wrap180(angle));  // 100 Hz again
   const double noise_last = shaped_noise(s, angle, step, 6000);
   for (int k = 0; k < 1500; ++k) s.frame(wrap180(angle));  // hold the last target: settle
   const double goal = angle * kRev / 360.0;  // the absolute target [steps]
