@@ -1,11 +1,15 @@
 // What the core needs from the board: a stepper and a flash. The board layer (the ESP32 sketch,
 // the virtual board) implements both; the core never reads a clock, allocates or waits.
 //
-// NOTE for the board layer (fw-board): one addition to Flash, backward compatible —
-// `present()`, default false. Override it where the flash can tell "an empty blob is stored"
-// from "nothing was ever stored" (FileFlash: the file exists, even with 0 bytes; NvsFlash:
-// prefs.isKey("shaper")), so that a zero-length store boots as store=corrupt (errors + 1), not
-// as store=default. read()/write() are unchanged.
+// NOTE for the board layer (fw-board): two additions to Flash, both optional and backward
+// compatible; read()/write() are unchanged.
+//  * present(), default false. Override it where the flash can tell "an empty blob is stored"
+//    from "nothing was ever stored" (FileFlash: the file exists, even with 0 bytes; NvsFlash:
+//    prefs.isKey("shaper")), so that a zero-length store boots as store=corrupt (errors + 1),
+//    not as store=default.
+//  * second(), default nullptr. Only for a flash whose write is NOT atomic: return a second,
+//    independent blob (another file, NVS key or sector) and the store keeps two slots with a
+//    generation counter (coefficient_store.h). Atomic flashes need not offer it.
 #pragma once
 #include <stddef.h>
 #include <stdint.h>
@@ -27,9 +31,11 @@ struct Stepper {
 struct Flash {
   virtual ~Flash() = default;
   virtual size_t read(uint8_t* buf, size_t cap) = 0;     // bytes read, 0 if none
-  virtual bool write(const uint8_t* buf, size_t n) = 0;  // atomic: all or nothing
+  virtual bool write(const uint8_t* buf, size_t n) = 0;  // atomic (else offer second())
   // Whether a blob is stored at all, even a zero-length one (only asked when read() gave 0).
   virtual bool present() { return false; }
+  // A second, independent blob for a flash that does not write atomically, else nullptr.
+  virtual Flash* second() { return nullptr; }
 };
 
 }  // namespace fb

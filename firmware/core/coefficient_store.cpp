@@ -11,11 +11,24 @@ namespace fb {
 
 namespace {
 
-struct BlobHeader { uint32_t magic, n, ts_us, crc; };
-constexpr uint32_t kMagic = 0x31534246u;  // "FBS1"
-constexpr size_t kMaxBlob = sizeof(BlobHeader) + kMaxTaps * 4 + 4;
+constexpr uint32_t kMagic = 0x32534246u;     // "FBS2": magic, gen, n, ts_us, crc, taps, crc32
+constexpr uint32_t kMagicOld = 0x31534246u;  // "FBS1": magic, n, ts_us, crc, taps, crc32
+constexpr size_t kHeader = 20, kHeaderOld = 16;
+constexpr size_t kMaxBlob = kHeader + kMaxTaps * 4 + 4;
 // One scratch blob for commit and load (one extra byte: a longer stored blob reads as longer).
 uint8_t g_blob[kMaxBlob + 1];
+
+uint32_t word(const uint8_t* p) {  // the blob's little-endian uint32 (ESP32 and hosts are LE)
+  uint32_t w;
+  memcpy(&w, p, 4);
+  return w;
+}
+
+struct Blob {  // what a stored blob says about itself, once its checks have passed
+  bool valid = false;
+  uint32_t gen = 0, n = 0, ts_us = 0, crc = 0;
+  const uint8_t* taps = nullptr;
+};
 
 uint32_t taps_crc(const float* t, uint32_t n) {
   return crc32(reinterpret_cast<const uint8_t*>(t), size_t(n) * 4u);  // little-endian float32
@@ -31,6 +44,32 @@ Outcome check_taps(const float* t, uint32_t n) {
   if (fabs(sum - 1.0) > 1e-3) return refuse(Err::kRange, "the taps do not sum to 1 (+-1e-3)");
   return kDone;
 }
+
+// Every check a stored blob must pass to be run: its framing, length, CRC-32, this board's
+// tick, and the taps themselves (their CRC, finite, ≥ 0, Σh = 1).
+Blob decode(const uint8_t* b, size_t got, float* scratch) {
+  Blob r;
+  if (got < kHeaderOld + 4) return r;
+  const uint32_t magic = word(b);
+  if (magic != kMagic && magic != kMagicOld) return r;
+  const size_t head = magic == kMagic ? kHeader : kHeaderOld;
+  if (got < head + 4) return r;
+  const uint8_t* f = b + (magic == kMagic ? 8 : 4);  // n, ts_us, crc
+  r.gen = magic == kMagic ? word(b + 4) : 0;
+  r.n = word(f), r.ts_us = word(f + 4), r.crc = word(f + 8);
+  if (r.n == 0 || r.n > kMaxTaps) return r;
+  const size_t body = head + size_t(r.n) * 4u;
+  if (got != body + 4) return r;  // truncated, or trailing bytes
+  if (word(b + body) != crc32(b, body) || r.ts_us != kTickMicros) return r;
+  memcpy(scratch, b + head, size_t(r.n) * 4u);  // aligned floats for the checks
+  if (taps_crc(scratch, r.n) != r.crc || !check_taps(scratch, r.n).ok()) return r;
+  r.taps = b + head;
+  r.valid = true;
+  return r;
+}
+
+// serial-number arithmetic: a is newer than b, also across the wrap from 2^32 − 1 to 0
+bool newer(uint32_t a, uint32_t b) { return int32_t(a - b) > 0; }
 
 }  // namespace
 
@@ -81,14 +120,20 @@ Outcome CoefficientStore::commit(Flash* flash) {
     return refuse(Err::kCrc, "the taps do not match the CRC given to UB");
   const Outcome taps_ok = check_taps(stage_, sn_);
   if (!taps_ok.ok()) return taps_ok;
-  const BlobHeader h{kMagic, sn_, sts_, scrc_};
-  memcpy(g_blob, &h, sizeof h);
-  memcpy(g_blob + sizeof h, stage_, size_t(sn_) * 4u);
-  const size_t body = sizeof h + size_t(sn_) * 4u;
+  const uint32_t gen = gen_ + 1;
+  const uint32_t head[5] = {kMagic, gen, sn_, sts_, scrc_};
+  memcpy(g_blob, head, kHeader);
+  memcpy(g_blob + kHeader, stage_, size_t(sn_) * 4u);
+  const size_t body = kHeader + size_t(sn_) * 4u;
   const uint32_t bc = crc32(g_blob, body);
   memcpy(g_blob + body, &bc, 4);
-  if (flash != nullptr && !flash->write(g_blob, body + 4))
+  // two slots: write the one NOT holding the active set, so a cut write cannot lose it
+  Flash* spare = flash != nullptr ? flash->second() : nullptr;
+  const int slot = spare != nullptr && slot_ == 0 ? 1 : 0;
+  Flash* target = slot == 1 ? spare : flash;
+  if (target != nullptr && !target->write(g_blob, body + 4))
     return refuse(Err::kFlash, "the flash write failed; the old set stays active");
+  gen_ = gen, slot_ = target != nullptr ? slot : -1;
   memcpy(active_, stage_, size_t(sn_) * 4u);  // only now does the active set change
   n_ = sn_, crc_ = scrc_, ts_us_ = sts_;
   source_ = StoreSource::kFlash;
@@ -102,29 +147,37 @@ void CoefficientStore::load_default() {
   ts_us_ = DEFAULT_SHAPER_TS_US;
 }
 
+// Read one slot into g_blob: its blob (checked) and whether anything is stored there.
+// (scratch: staging's buffer, free while loading)
+static Blob read_slot(Flash* f, bool* stored, float* scratch) {
+  const size_t got = f != nullptr ? f->read(g_blob, sizeof g_blob) : 0;
+  *stored = got > 0 || (f != nullptr && f->present());
+  return decode(g_blob, got, scratch);
+}
+
 StoreSource CoefficientStore::load(Flash* flash) {
-  staging_ = false;
+  staging_ = false, damaged_ = false, gen_ = 0, slot_ = -1;
   load_default();
-  const size_t got = flash != nullptr ? flash->read(g_blob, sizeof g_blob) : 0;
-  if (got == 0) {  // nothing stored, or an empty blob (a write cut before its first byte)
-    source_ = flash != nullptr && flash->present() ? StoreSource::kCorrupt : StoreSource::kDefault;
+  Flash* slots[2] = {flash, flash != nullptr ? flash->second() : nullptr};
+  bool stored[2] = {false, false};
+  Blob blob[2];
+  for (int i = 0; i < 2; ++i) blob[i] = read_slot(slots[i], &stored[i], stage_);
+  const int win = !blob[0].valid && !blob[1].valid ? -1
+                  : !blob[1].valid                 ? 0
+                  : !blob[0].valid                 ? 1
+                  : newer(blob[1].gen, blob[0].gen) ? 1 : 0;
+  damaged_ = (stored[0] && !blob[0].valid) || (stored[1] && !blob[1].valid);
+  if (win < 0) {
+    source_ = damaged_ ? StoreSource::kCorrupt : StoreSource::kDefault;
     return source_;
   }
-  source_ = StoreSource::kCorrupt;  // until every check below has passed
-  BlobHeader h{};
-  if (got < sizeof h + 4) return source_;
-  memcpy(&h, g_blob, sizeof h);
-  if (h.magic != kMagic || h.n == 0 || h.n > kMaxTaps) return source_;
-  const size_t body = sizeof h + size_t(h.n) * 4u;
-  uint32_t bc = 0;
-  if (got != body + 4) return source_;  // truncated, or trailing bytes
-  memcpy(&bc, g_blob + body, 4);
-  if (bc != crc32(g_blob, body) || h.ts_us != kTickMicros) return source_;
-  static_assert(sizeof(float) == 4, "float32 taps");
-  memcpy(stage_, g_blob + sizeof h, size_t(h.n) * 4u);  // staging is free: load voids it
-  if (taps_crc(stage_, h.n) != h.crc || !check_taps(stage_, h.n).ok()) return source_;
-  memcpy(active_, stage_, size_t(h.n) * 4u);
-  n_ = h.n, crc_ = h.crc, ts_us_ = h.ts_us;
+  const Blob b = win == 1 || slots[1] == nullptr ? blob[win] : read_slot(slots[0], &stored[0], stage_);
+  if (!b.valid) {  // the slot changed between two reads: treat as damage
+    damaged_ = true;
+    return source_ = StoreSource::kCorrupt;
+  }
+  memcpy(active_, b.taps, size_t(b.n) * 4u);
+  n_ = b.n, crc_ = b.crc, ts_us_ = b.ts_us, gen_ = b.gen, slot_ = win;
   return source_ = StoreSource::kFlash;
 }
 

@@ -5,7 +5,8 @@
 //                      ▼
 //               flash.write(blob) ──ok──► active set        (a failed write: the old set stays)
 //
-//   blob = "FBS1", n, ts_us, crc(taps), taps[n] (float32 LE), crc32(everything before)
+//   blob = "FBS2", gen, n, ts_us, crc(taps), taps[n] (float32 LE), crc32(everything before)
+//          (a blob "FBS1", n, ts_us, crc, taps, crc32 of the previous firmware still loads)
 //
 // An upload cut anywhere, a corrupt chunk, a wrong CRC or a restart before UE leaves the active
 // set (and flash) untouched. At boot, load() says where the active set came from:
@@ -14,8 +15,16 @@
 //   kCorrupt something was stored but is not a valid set for this board (zero-length,
 //            truncated, zeroed, a flipped bit, trailing bytes, another tick): the default runs.
 // Any damage is caught by the blob's length and CRC-32 (and the taps' own CRC), never taken for
-// a valid set. The flash's write is atomic (NVS, the host's file flash), so a power cut during
-// UE leaves the old or the new blob.
+// a valid set, and damaged() says so (the controller counts it in `errors`).
+//
+// One slot or two. The board flashes write atomically (NVS, the host's file flash): a power cut
+// during UE leaves the old or the new blob. A flash that cannot (Flash::second() gives a second,
+// independent slot) gets two slots and a generation counter:
+//
+//   slot A: gen 7 (active)      UE writes gen 8 into B, the slot NOT holding the active set
+//   slot B: gen 6 / damaged     boot loads the valid slot with the newer gen (serial arithmetic)
+//
+// so a write cut after any byte damages only the slot being written: the old set survives.
 #pragma once
 #include <stddef.h>
 #include <stdint.h>
@@ -42,6 +51,7 @@ class CoefficientStore {
   uint32_t crc() const { return crc_; }
   uint32_t ts_us() const { return ts_us_; }
   StoreSource source() const { return source_; }
+  bool damaged() const { return damaged_; }  // load() found a stored blob that is not valid
   bool staging() const { return staging_; }
   uint32_t received() const { return received_; }
 
@@ -50,8 +60,10 @@ class CoefficientStore {
   float stage_[kMaxTaps] = {0.0f};
   uint32_t n_ = 1, crc_ = 0, ts_us_ = kTickMicros;
   uint32_t sn_ = 0, scrc_ = 0, sts_ = 0, received_ = 0;
-  bool staging_ = false;
+  bool staging_ = false, damaged_ = false;
   StoreSource source_ = StoreSource::kDefault;
+  uint32_t gen_ = 0;  // the active set's generation (0: none stored)
+  int slot_ = -1;     // the slot holding the active set (−1: none)
 };
 
 }  // namespace fb

@@ -9,7 +9,8 @@ namespace fb {
 Controller::Controller(Stepper* stepper, Flash* flash) : stepper_(stepper), flash_(flash) {}
 
 void Controller::boot() {
-  if (store_.load(flash_) == StoreSource::kCorrupt) count(errors_);  // once, at boot
+  store_.load(flash_);
+  if (store_.damaged()) count(errors_);  // once, at boot
   last_limited_ = stepper_->position();
   activate_shaper();
   follower_ = Follower();

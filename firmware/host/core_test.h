@@ -112,7 +112,15 @@ class TestFlash : public fb::Flash {
     return true;
   }
   bool present() override { return stored; }
+  TestFlash* other = nullptr;  // a second slot: the store then keeps two
+  fb::Flash* second() override { return other; }
 };
+
+// A blob's trailing CRC-32 recomputed after a test changed its bytes on purpose.
+static inline void reseal(std::vector<uint8_t>& blob) {
+  const uint32_t bc = fb::crc32(blob.data(), blob.size() - 4);
+  memcpy(blob.data() + blob.size() - 4, &bc, 4);
+}
 
 // A controller on a simulated stage, spoken to through Controller::feed as a board would.
 struct Board {

@@ -60,7 +60,7 @@ static void test_damaged_blobs() {
     CHECK(upload(b, taps));
   }
   const std::vector<uint8_t> good = flash.data;
-  CHECK(good.size() == 16 + 40 * 4 + 4);
+  CHECK(good.size() == 20 + 40 * 4 + 4);  // "FBS2", gen, n, ts_us, crc, taps, crc32
   flash.data.clear();  // zero-length, but stored
   CHECK(is_corrupt(boot(flash)));
   size_t truncated = 0, flipped = 0;
@@ -85,9 +85,14 @@ static void test_damaged_blobs() {
   // a whole, self-consistent blob for another tick (5 ms): not runnable here
   flash.data = good;
   const uint32_t ts = 5000;
-  memcpy(flash.data.data() + 8, &ts, 4);
-  const uint32_t bc = fb::crc32(flash.data.data(), flash.data.size() - 4);
-  memcpy(flash.data.data() + flash.data.size() - 4, &bc, 4);
+  memcpy(flash.data.data() + 12, &ts, 4);
+  reseal(flash.data);
+  CHECK(is_corrupt(boot(flash)));
+  // a resealed blob whose taps do not sum to 1 (a bug upstream, not damage): not run either
+  flash.data = good;
+  const float tap = 0.5f;
+  memcpy(flash.data.data() + 20, &tap, 4);
+  reseal(flash.data);
   CHECK(is_corrupt(boot(flash)));
   // and back: the intact blob loads again, and a commit after a corrupt boot is store=flash
   flash.data = good;
@@ -131,7 +136,7 @@ static void test_power_cut_every_byte() {
       CHECK(upload(b, old_taps));
     }
     const std::vector<uint8_t> old_blob = flash.data;
-    const size_t n_new = 16 + 33 * 4 + 4;
+    const size_t n_new = 20 + 33 * 4 + 4;
     size_t good = 0, corrupt = 0;
     for (size_t cut = 0; cut <= n_new; ++cut) {
       flash.data = old_blob;
@@ -155,8 +160,97 @@ static void test_power_cut_every_byte() {
       corrupt += !holds_old && cut != n_new;
     }
     CHECK(good == n_new + 1);
-    CHECK(corrupt >= n_new - 5);  // all but the cuts inside the unchanged magic "FBS1"
+    CHECK(corrupt >= n_new - 5);  // all but the cuts inside the unchanged magic "FBS2"
   }
+}
+
+// Two slots (a flash that does not write atomically offers a second one): a power cut after
+// any byte of a commit, truncating or in place, leaves the old set loadable 100 % of the time,
+// and the complete write loads the new one. Commits alternate between the slots.
+static void test_two_slots_power_cut_every_byte() {
+  const auto set1 = ramp_taps(40), set2 = ramp_taps(29), set3 = ramp_taps(33);
+  for (bool in_place : {false, true}) {
+    TestFlash a, b;
+    a.other = &b;
+    {
+      Board x(&a);
+      CHECK(upload(x, set1));  // slot A, gen 1
+      CHECK(!a.data.empty() && b.data.empty());
+      CHECK(upload(x, set2));  // slot B, gen 2: A still holds set 1
+    }
+    CHECK(!b.data.empty());
+    const std::vector<uint8_t> a0 = a.data, b0 = b.data;
+    const size_t n3 = 20 + 33 * 4 + 4;
+    size_t old_kept = 0, new_loaded = 0, damage_counted = 0;
+    for (size_t cut = 0; cut <= n3; ++cut) {
+      a.data = a0, b.data = b0;
+      a.in_place = b.in_place = in_place;
+      a.cut_after = long(cut);  // set 3 goes to slot A, the one not holding the active set 2
+      {
+        Board x(&a);
+        CHECK(x.ctl->store().crc() == taps_crc(set2));
+        CHECK(upload(x, set3) == (cut == n3));
+      }
+      CHECK(b.data == b0);  // the active set's slot was never written
+      a.cut_after = -1;
+      const Boot r = boot(a);
+      if (cut == n3) {
+        new_loaded += r.store == "flash" && r.crc == taps_crc(set3) && r.errors == "0";
+      } else {
+        old_kept += r.store == "flash" && r.crc == taps_crc(set2);
+        // a damaged spare slot is counted once; an untouched one (a cut inside the unchanged
+        // magic, in place) is not
+        damage_counted += r.errors == (a.data == a0 ? "0" : "1");
+      }
+    }
+    CHECK(old_kept == n3 && new_loaded == 1 && damage_counted == n3);
+    // and the next commit goes to slot B again
+    const std::vector<uint8_t> a3 = a.data;
+    {
+      Board x(&a);
+      CHECK(upload(x, set1));
+    }
+    CHECK(a.data == a3 && b.data != b0);
+    CHECK(boot(a).crc == taps_crc(set1));
+  }
+}
+
+// The generation counter survives its wrap (2^32 − 1 → 0); both slots damaged is corrupt; a
+// set stored by the previous firmware ("FBS1", no generation) still loads.
+static void test_two_slots_generations_and_old_format() {
+  const auto set1 = ramp_taps(40), set2 = ramp_taps(29);
+  TestFlash a, b;
+  a.other = &b;
+  {
+    Board x(&a);
+    CHECK(upload(x, set1) && upload(x, set2));
+  }
+  const uint32_t top = 0xFFFFFFFFu, zero = 0;
+  memcpy(a.data.data() + 4, &top, 4);   // set 1 at gen 2^32 − 1
+  memcpy(b.data.data() + 4, &zero, 4);  // set 2 at gen 0: the newer one
+  reseal(a.data), reseal(b.data);
+  CHECK(boot(a).crc == taps_crc(set2));
+  memcpy(b.data.data() + 4, &top, 4);  // and the other way round: set 1 (A) at 0 is newer
+  memcpy(a.data.data() + 4, &zero, 4);
+  reseal(a.data), reseal(b.data);
+  CHECK(boot(a).crc == taps_crc(set1));
+  const uint32_t five = 5;  // equal generations (never written so): slot A
+  memcpy(a.data.data() + 4, &five, 4), memcpy(b.data.data() + 4, &five, 4);
+  reseal(a.data), reseal(b.data);
+  CHECK(boot(a).crc == taps_crc(set1));
+  const std::vector<uint8_t> keep_a = a.data;
+  a.data[30] ^= 4, b.data[30] ^= 4;  // both damaged
+  CHECK(is_corrupt(boot(a)));
+  // the previous firmware's blob: "FBS1", n, ts_us, crc, taps, crc32
+  TestFlash old;
+  std::vector<uint8_t> v1(keep_a.begin(), keep_a.end());
+  v1.erase(v1.begin() + 4, v1.begin() + 8);  // drop the generation
+  const uint32_t magic1 = 0x31534246u;
+  memcpy(v1.data(), &magic1, 4);
+  reseal(v1);
+  old.data = v1, old.stored = true;
+  const Boot r = boot(old);
+  CHECK(r.store == "flash" && r.errors == "0" && r.crc == taps_crc(set1) && r.taps == 40);
 }
 
 int main() {
@@ -164,5 +258,7 @@ int main() {
   test_damaged_blobs();
   test_largest_set();
   test_power_cut_every_byte();
+  test_two_slots_power_cut_every_byte();
+  test_two_slots_generations_and_old_format();
   return test_summary();
 }
