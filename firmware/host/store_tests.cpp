@@ -225,6 +225,8 @@ static void test_two_slots_generations_and_old_format() {
     Board x(&a);
     CHECK(upload(x, set1) && upload(x, set2));
   }
+  CHECK(a.data.size() == 20 + 40 * 4 + 4 && b.data.size() == 20 + 29 * 4 + 4);
+  if (a.data.size() < 40 || b.data.size() < 40) return;  // (nothing to patch)
   const uint32_t top = 0xFFFFFFFFu, zero = 0;
   memcpy(a.data.data() + 4, &top, 4);   // set 1 at gen 2^32 − 1
   memcpy(b.data.data() + 4, &zero, 4);  // set 2 at gen 0: the newer one
