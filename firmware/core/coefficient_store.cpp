@@ -38,7 +38,8 @@ uint32_t taps_crc(const float* t, uint32_t n) {
 Outcome check_taps(const float* t, uint32_t n) {
   double sum = 0.0;
   for (uint32_t i = 0; i < n; ++i) {
-    if (!isfinite(t[i]) || t[i] < 0.0f) return refuse(Err::kRange, "a tap is negative or not finite");
+    if (!isfinite(t[i]) || t[i] < 0.0f)
+      return refuse(Err::kRange, "a tap is negative or not finite");
     sum += t[i];
   }
   if (fabs(sum - 1.0) > 1e-3) return refuse(Err::kRange, "the taps do not sum to 1 (+-1e-3)");
@@ -171,7 +172,9 @@ StoreSource CoefficientStore::load(Flash* flash) {
     source_ = damaged_ ? StoreSource::kCorrupt : StoreSource::kDefault;
     return source_;
   }
-  const Blob b = win == 1 || slots[1] == nullptr ? blob[win] : read_slot(slots[0], &stored[0], stage_);
+  // g_blob holds the last slot read: read the winner again if it was the first of two
+  const bool again = win == 0 && slots[1] != nullptr;
+  const Blob b = again ? read_slot(slots[0], &stored[0], stage_) : blob[win];
   if (!b.valid) {  // the slot changed between two reads: treat as damage
     damaged_ = true;
     return source_ = StoreSource::kCorrupt;

@@ -210,7 +210,8 @@ Outcome Controller::cmd_limits(Fields& f, char* out, size_t cap) {
     return refuse(Err::kArgs, "usage: LIMITS <min_deg> <max_deg> <speed_deg_s> <accel_deg_s2>");
   if (!(isfinite(lo) && isfinite(hi) && lo < hi))
     return refuse(Err::kRange, "min_deg must be below max_deg, both finite");
-  if (!(isfinite(v) && v > 0 && v <= 3600)) return refuse(Err::kRange, "speed must be 0..3600 deg/s");
+  if (!(isfinite(v) && v > 0 && v <= 3600))
+    return refuse(Err::kRange, "speed must be 0..3600 deg/s");
   if (!(isfinite(a) && a > 0 && a <= 36000))
     return refuse(Err::kRange, "accel must be 0..36000 deg/s2");
   // the range is the stage's (from home); the limiter works in the re-based frame
