@@ -97,7 +97,7 @@ static void test_seven_thousand_turns() {
 }
 
 // Random targets anywhere in ±180° at 100 Hz: each limited target is within half a turn of the
-// stage, and the stage does not wind up (the old rule, from the previous target, walked ~30 turns).
+// stage, and the stage does not wind up (the old rule, from the previous target, walked 16 turns).
 static void test_random_targets_do_not_wind_up() {
   TestFlash flash;
   Board b(&flash);
