@@ -23,7 +23,8 @@
 // The board layer is a thin loop (the ESP32 sketch and the virtual board alike):
 //   on a new connection:   ctl.reset_link();
 //   for each received byte: n = ctl.feed(c, out, sizeof out);   // out: kMaxReply bytes
-//                           if (n) { sent = write what fits, never wait; ctl.note_dropped(n - sent); }
+//                           if (n) { sent = write what fits, never wait;
+//                                    ctl.note_dropped(n - sent); }
 //   every 10 ms:           ctl.tick(dt);   // the time that passed [s]
 //   a trace in absolute steps: ctl.unwrapped(ctl.target_steps()), ctl.unwrapped(shaped_steps()),
 //                           ctl.unwrapped(stepper.position()), ctl.turns()
