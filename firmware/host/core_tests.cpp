@@ -12,7 +12,6 @@
 
 #include "core_test.h"
 #include "default_shaper.h"
-#include "file_flash.h"
 
 static void test_crc() {
   const char* s = "123456789";
@@ -120,7 +119,7 @@ static void test_store_faults() {
 // The commands that move the stage or change what is stored need a checksum (the whole code
 // token is compared: "ERR 10 BUSY" is not "ERR 1 CHECKSUM"), before and after homing.
 static void test_checksum_required() {
-  fb::RamFlash flash;
+  TestFlash flash;
   Board b(&flash);
   CHECK(is_err(b.send("T 1 10", false), 1, "CHECKSUM", "T"));
   CHECK(is_err(b.send("T 1 10*00", false), 1, "CHECKSUM", "-"));  // a wrong one
@@ -143,7 +142,7 @@ static void test_checksum_required() {
 }
 
 static void test_protocol_faults() {
-  fb::RamFlash flash;
+  TestFlash flash;
   Board b(&flash);
   const Reply hello = b.send("HELLO 1", false);
   CHECK(is_ok(hello, "HELLO") && !hello.fields.empty() && hello.fields[0] == "1");
@@ -188,7 +187,7 @@ static void test_protocol_faults() {
 }
 
 static void test_idle_return() {
-  fb::RamFlash flash;
+  TestFlash flash;
   Board b(&flash);
   CHECK(b.home());
   CHECK(is_ok(b.send("IDLE 45 2"), "IDLE"));
@@ -274,7 +273,7 @@ static void test_follower_tracking_accel() {
 
 // STOP in the middle of a move brakes at the acceleration limit to a standstill.
 static void test_stop_brakes() {
-  fb::RamFlash flash;
+  TestFlash flash;
   Board b(&flash);
   CHECK(b.home());
   CHECK(is_ok(b.send("LIMITS -720 720 180 720"), "LIMITS"));

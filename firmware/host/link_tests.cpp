@@ -7,7 +7,6 @@
 #include <vector>
 
 #include "core_test.h"
-#include "file_flash.h"
 
 static std::vector<std::string> lines_of(const std::string& replies) {
   std::vector<std::string> v;
@@ -23,7 +22,7 @@ static long errors_of(Board& b) { return atol(b.status().field("errors").c_str()
 // Noise, a NUL, an overlong line, a half line: the host's "\n" ends it (one refusal at most,
 // which the host discards), and the next HELLO is answered.
 static void test_resync() {
-  fb::RamFlash flash;
+  TestFlash flash;
   const std::string junk[] = {std::string("\x13\xfe!", 3), std::string(1, '\0'),
                               std::string("STAT\0US", 7), std::string(450, 'x'), "T 1 1",
                               "HELLO 1\rHELLO 1"};
@@ -55,7 +54,7 @@ static void test_resync() {
 
 // An overlong line is refused once, at its newline, and counted once.
 static void test_too_long_once() {
-  fb::RamFlash flash;
+  TestFlash flash;
   Board b(&flash);
   const long before = errors_of(b);
   const auto r = lines_of(b.feed(std::string(1000, 'A') + "\n"));
@@ -70,7 +69,7 @@ static void test_too_long_once() {
 
 // An empty line gets no reply and changes nothing (not even the error count).
 static void test_empty_line_is_silent() {
-  fb::RamFlash flash;
+  TestFlash flash;
   Board b(&flash);
   const std::string before = b.status().raw;
   for (const char* blank : {"\n", "\r\n", "   \r\n", " \r \r\n", "\n\n\n"})
@@ -85,7 +84,7 @@ static void test_empty_line_is_silent() {
 
 // The reply through feed is handle_line's, checksummed, plus '\n'.
 static void test_feed_reply_form() {
-  fb::RamFlash flash;
+  TestFlash flash;
   Board b(&flash);
   const std::string line = with_checksum("IDLE 12.5 3");
   char out[512];
@@ -99,7 +98,7 @@ static void test_feed_reply_form() {
 // HELLO starts a session: its reply names the tick; a staged upload is void; the next T never
 // counts a gap, whatever its seq.
 static void test_hello_session() {
-  fb::RamFlash flash;
+  TestFlash flash;
   Board b(&flash);
   const Reply h = b.send("HELLO 1", false);
   char want[160];
@@ -141,7 +140,7 @@ static void test_hello_session() {
 // A shaper for another sample time, or of an impossible size, is refused with its own reason;
 // nothing is staged.
 static void test_upload_checks_named() {
-  fb::RamFlash flash;
+  TestFlash flash;
   Board b(&flash);
   const char* ts_why = "ts_us must be 10000 (the board's 10 ms tick)";
   for (const char* ts : {"5000", "0", "1000", "10001", "5000000000", "99999999999999999999"}) {
