@@ -164,7 +164,10 @@ bool CoefficientStore::load(Flash* flash) {
 Controller::Controller(Stepper* stepper, Flash* flash) : stepper_(stepper), flash_(flash) {}
 
 void Controller::boot() {
-  store_.load(flash_);
+  uint8_t probe = 0;  // stand-in until fw-core lands: did the flash hold anything at all?
+  const bool stored = flash_ != nullptr && flash_->read(&probe, 1) > 0;
+  store_state_ = store_.load(flash_) ? 1 : (stored ? 2 : 0);
+  if (store_state_ == 2) ++errors_;
   last_limited_ = stepper_->position();
   activate_shaper();
   follower_ = Follower();
@@ -205,14 +208,16 @@ void Controller::status(char* out, size_t cap) const {
   static const char* names[] = {"HOMING", "RUN", "IDLE", "STOPPED"};
   snprintf(out, cap,
            "OK STATUS fw=%s proto=%d state=%s pos=%ld target=%ld taps=%lu crc=%08lx ts_us=%lu "
-           "seq=%lu frames=%lu gaps=%lu errors=%lu idle_deg=%.3f idle_s=%.3f upload=%lu limited=%lu",
+           "seq=%lu frames=%lu gaps=%lu errors=%lu idle_deg=%.3f idle_s=%.3f upload=%lu limited=%lu store=%s dropped=%lu turns=0",
            kFirmwareVersion, kProtocolVersion, names[int(state_)], long(stepper_->position()),
            long(lround(last_limited_)), (unsigned long)store_.size(),
            (unsigned long)store_.crc(), (unsigned long)store_.ts_us(), (unsigned long)last_seq_,
            (unsigned long)frames_, (unsigned long)gaps_, (unsigned long)errors_,
            double(idle_deg_), double(idle_delay_s_),
            (unsigned long)(store_.staging() ? store_.received() : 0),
-           (unsigned long)follower_.limited);
+           (unsigned long)follower_.limited,
+           store_state_ == 1 ? "flash" : (store_state_ == 2 ? "corrupt" : "default"),
+           (unsigned long)dropped_);
   finish(out, cap);
 }
 
@@ -275,6 +280,7 @@ Err Controller::cmd_upload(char** argv, int argc, char* out, size_t cap) {
     const Err e = store_.commit(flash_);
     if (e != Err::kOk) return e;
     activate_shaper();
+    store_state_ = 1;  // stand-in until fw-core lands
     snprintf(out, cap, "OK UE %lu %08lx", (unsigned long)store_.size(),
              (unsigned long)store_.crc());
   }

@@ -136,6 +136,11 @@ class Controller {
   int32_t target_steps() const { return int32_t(last_limited_); }
   float shaped_steps() const { return last_shaped_; }  // the FIR's latest output [steps]
   const Follower& follower() const { return follower_; }
+  // ---- stand-in until fw-core lands (the serial-link contract's board-facing members) ----
+  size_t feed(char c, char* out, size_t cap);  // one received byte; a finished line's reply
+  void reset_link();                           // forget a half-received line
+  void note_dropped(size_t n) { dropped_ += uint32_t(n); }
+  int32_t turns() const { return 0; }
 
  private:
   Err cmd_target(char** argv, int argc, char* out, size_t cap);
@@ -159,6 +164,11 @@ class Controller {
   bool have_seq_ = false;
   bool homed_ = false;
   int32_t homing_start_ = 0;
+  char link_line_[kMaxLine + 1] = {0};  // stand-in until fw-core lands
+  size_t link_len_ = 0;
+  bool link_overflow_ = false;
+  uint32_t dropped_ = 0;
+  int store_state_ = 0;  // 0 default, 1 flash, 2 corrupt
   float to_steps(float deg) const { return float(units_.deg_to_steps(deg)); }  // and per s, s²
 };
 

@@ -1,6 +1,8 @@
-// flyingbelt ESP32 sketch: the board layer around the portable core (../core).
+// flyingbelt ESP32 sketch: the board layer around the portable core (src/ is ../core).
 // The only file that includes Arduino headers. Libraries: AccelStepper 1.64 (Mike McCauley),
-// Preferences (ESP32 Arduino core). See the README section "Firmware" to build and flash.
+// Preferences (ESP32 Arduino core 3.x). See the README section "Firmware" to build and flash.
+// The same file runs on the host as the virtual board (firmware/host: stand-ins for these
+// three libraries), so the code that ships is the code that is tested.
 #include <AccelStepper.h>
 #include <Arduino.h>
 #include <Preferences.h>
@@ -12,6 +14,11 @@ constexpr int kPinStep = 26;
 constexpr int kPinDir = 25;
 constexpr int kPinEnable = 27;
 constexpr int kPinHall = 33;  // active low, internal pull-up
+
+constexpr uint32_t kTickUs = 10000;    // the 100 Hz update [µs]
+constexpr size_t kTxRing = 1024;       // UART transmit ring [bytes]: replies queue, never wait
+constexpr int kBytesPerLoop = 64;      // received bytes handled per loop() (the rest next time)
+constexpr const char* kShaperKey = "shaper";
 
 AccelStepper motor(AccelStepper::DRIVER, kPinStep, kPinDir);
 Preferences prefs;
@@ -27,56 +34,62 @@ class BoardStepper : public fb::Stepper {
   bool hall() const override { return digitalRead(kPinHall) == LOW; }
 };
 
+// NVS keeps the blob whole (its entries carry their own CRC). read() returns 0 only when
+// nothing is stored: an entry that exists but cannot be read whole (empty, larger than the
+// core's buffer) is handed on as one byte, which the core refuses and reports as corrupt.
 class NvsFlash : public fb::Flash {
  public:
   size_t read(uint8_t* buf, size_t cap) override {
-    return prefs.getBytes("shaper", buf, cap);
+    if (!prefs.isKey(kShaperKey)) return 0;
+    const size_t n = prefs.getBytesLength(kShaperKey);
+    if (n > 0 && n <= cap && prefs.getBytes(kShaperKey, buf, cap) == n) return n;
+    buf[0] = 0;
+    return 1;
   }
   bool write(const uint8_t* buf, size_t n) override {
-    return prefs.putBytes("shaper", buf, n) == n;  // NVS commits the entry whole
+    return prefs.putBytes(kShaperKey, buf, n) == n;
   }
 };
 
 BoardStepper stepper;
 NvsFlash flash;
 fb::Controller controller(&stepper, &flash);
-char line[fb::kMaxLine + 1];
-size_t len = 0;
-bool overflow = false;
-char reply[512];
+char reply[512];           // the latest reply (the virtual board reads it in lockstep)
+uint32_t replies = 0;      // replies made, sent or dropped
 uint32_t last_tick_us = 0;
+
+// A reply goes out whole or not at all: when the host does not read, the transmit ring fills
+// up and the reply is dropped and counted (STATUS dropped=), never waited for.
+static void send(const char* s, size_t n) {
+  ++replies;
+  if (size_t(Serial.availableForWrite()) >= n) {
+    Serial.write(reinterpret_cast<const uint8_t*>(s), n);
+  } else {
+    controller.note_dropped(n);
+  }
+}
 
 void setup() {
   pinMode(kPinHall, INPUT_PULLUP);
   pinMode(kPinEnable, OUTPUT);
-  digitalWrite(kPinEnable, LOW);
-  motor.setMaxSpeed(100000.0f);  // setSpeed clamps to this; the core's limits are lower
+  digitalWrite(kPinEnable, LOW);  // driver on
+  motor.setMaxSpeed(100000.0f);   // setSpeed clamps to this; the core's limits are lower
+  Serial.setTxBufferSize(kTxRing);  // before begin(), as the ESP32 core requires
   Serial.begin(115200);
   prefs.begin("flyingbelt", false);
   controller.boot();
   last_tick_us = micros();
 }
 
+// A thin byte pump: bytes in → core → replies out; the tick runs on time whatever the link does.
 void loop() {
-  while (Serial.available() > 0) {
-    const char c = char(Serial.read());
-    if (c == '\n') {
-      if (overflow) {
-        Serial.println("ERR 2 TOO_LONG - line longer than the limit");
-      } else {
-        controller.handle_line(line, len, reply, sizeof reply);
-        Serial.println(reply);
-      }
-      len = 0;
-      overflow = false;
-    } else if (len < fb::kMaxLine) {
-      line[len++] = c;
-    } else {
-      overflow = true;
-    }
+  motor.runSpeed();
+  for (int k = 0; k < kBytesPerLoop && Serial.available() > 0; ++k) {
+    const size_t n = controller.feed(char(Serial.read()), reply, sizeof reply);
+    if (n > 0) send(reply, n);
   }
   const uint32_t now = micros();
-  if (now - last_tick_us >= 10000u) {  // the 100 Hz update, time passed in
+  if (now - last_tick_us >= kTickUs) {  // the 100 Hz update, time passed in
     controller.tick(float(now - last_tick_us) * 1e-6f);
     last_tick_us = now;
   }

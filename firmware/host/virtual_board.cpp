@@ -1,12 +1,20 @@
-// The virtual board: the firmware core with a simulated clock, stepper and hall sensor,
-// speaking the protocol on a pseudo-terminal, its "flash" a file.
+// The virtual board: the ESP32 sketch itself (firmware/flyingbelt/flyingbelt.ino, its setup()
+// and loop()) on the host. Its UART is a pseudo-terminal, its clock simulated, its motor a
+// simulated stage with the hall sensor on the sketch's pin, its NVS a file.
 //
 //   fb_virtual_board [--flash FILE] [--link PATH] [--lockstep] [--trace FILE]
 //
 // Prints "PORT <pty>" as its first line, then runs until killed. --link makes PATH a symlink
 // to the pty (a stable name across restarts). --lockstep advances the clock by one 10 ms tick
-// per target frame (T) instead of in real time, for fast, deterministic tests. --trace writes
-// "t_s,target_steps,shaped_steps,motor_steps" every tick.
+// per accepted target frame (T) and through homing after HOME, instead of in real time, for
+// fast, deterministic tests. --trace writes "t_s,target_steps,shaped_steps,motor_steps,turns"
+// every tick, steps unwrapped (value + turns·rev), motor_steps where the stage is at the tick's
+// end.
+//
+// The UART is non-blocking both ways: what the host does not read stays in the sketch's
+// bounded transmit ring until it is full, then the sketch drops and counts replies; nothing
+// waits. When the pty's client goes away and a new one opens it, the half line and anything
+// queued for the old client are forgotten (Controller::reset_link).
 #include <errno.h>
 #include <fcntl.h>
 #include <poll.h>
@@ -18,124 +26,214 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <string>
+#include <vector>
 
 #include "fb_core.h"
-#include "file_flash.h"
-#include "sim_stepper.h"
+#include "host_board.h"
 
-static volatile sig_atomic_t g_stop = 0;
-static void on_signal(int) { g_stop = 1; }
+// the sketch (sketch.cpp)
+void setup();
+void loop();
+extern fb::Controller controller;
+extern AccelStepper motor;
+extern char reply[];
+extern uint32_t replies;
+extern uint32_t last_tick_us;
 
-static double now_s() {
+namespace {
+
+constexpr uint8_t kPinHall = 33;     // the sketch's hall-sensor pin: this board's wiring
+constexpr uint64_t kTickUs = 10000;  // the sketch's tick
+constexpr int kHomingTicks = 6000;   // lockstep: at most 60 s of homing
+
+volatile sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+uint64_t wall_us() {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+  return uint64_t(ts.tv_sec) * 1000000u + uint64_t(ts.tv_nsec) / 1000u;
 }
 
-int main(int argc, char** argv) {
-  std::string flash_path, link_path, trace_path;
+struct Options {
+  std::string flash, link, trace;
   bool lockstep = false;
+};
+
+bool parse(int argc, char** argv, Options* o) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--flash" && i + 1 < argc) flash_path = argv[++i];
-    else if (a == "--link" && i + 1 < argc) link_path = argv[++i];
-    else if (a == "--trace" && i + 1 < argc) trace_path = argv[++i];
-    else if (a == "--lockstep") lockstep = true;
-    else {
-      fprintf(stderr, "usage: %s [--flash FILE] [--link PATH] [--lockstep] [--trace FILE]\n",
-              argv[0]);
-      return 2;
+    if (a == "--flash" && i + 1 < argc) o->flash = argv[++i];
+    else if (a == "--link" && i + 1 < argc) o->link = argv[++i];
+    else if (a == "--trace" && i + 1 < argc) o->trace = argv[++i];
+    else if (a == "--lockstep") o->lockstep = true;
+    else return false;
+  }
+  return true;
+}
+
+int open_pty(std::string* slave_name) {
+  const int master = posix_openpt(O_RDWR | O_NOCTTY);
+  if (master < 0 || grantpt(master) != 0 || unlockpt(master) != 0) return -1;
+  *slave_name = ptsname(master);
+  const int s = open(slave_name->c_str(), O_RDWR | O_NOCTTY);  // raw: no echo, no translation
+  termios t{};
+  tcgetattr(s, &t);
+  cfmakeraw(&t);
+  tcsetattr(s, TCSANOW, &t);
+  close(s);
+  fcntl(master, F_SETFL, fcntl(master, F_GETFL) | O_NONBLOCK);
+  return master;
+}
+
+class Board {
+ public:
+  Board(int master, FILE* trace, bool lockstep)
+      : master_(master), trace_(trace), lockstep_(lockstep) {}
+
+  void step(int timeout_ms) {
+    pollfd p{master_, POLLIN, 0};
+    poll(&p, 1, client_ ? timeout_ms : 0);
+    receive();
+    if (!client_) usleep(2000);  // nobody on the pty: no busy loop
+    if (lockstep_) {
+      pump_lockstep();
+    } else {
+      pump_realtime();
     }
+    transmit();
+  }
+
+ private:
+  // bytes from the pty into the inbox; EIO: no client; data or EAGAIN after EIO: a new one
+  void receive() {
+    uint8_t buf[1024];
+    const ssize_t got = inbox_.size() < 65536 ? read(master_, buf, sizeof buf) : 0;
+    if (got < 0 && errno == EIO) {
+      client_ = false;
+      return;
+    }
+    if (!client_) {  // a new connection: what was half received or queued is for nobody
+      client_ = true;
+      controller.reset_link();
+      host_board::serial_reset();
+      inbox_.clear();
+    }
+    if (got > 0) inbox_.insert(inbox_.end(), buf, buf + got);
+  }
+
+  // the wire: the inbox into the UART's receive ring as far as it has room
+  void to_uart(size_t max) {
+    const size_t n = host_board::serial_receive(inbox_.data(), inbox_.size() < max ? inbox_.size() : max);
+    inbox_.erase(inbox_.begin(), inbox_.begin() + long(n));
+  }
+
+  void run_loop() {  // one pass of the sketch's loop(), and the trace row if it ticked
+    const uint32_t before = last_tick_us;
+    loop();
+    if (last_tick_us != before && trace_ != nullptr) write_trace();
+  }
+
+  void tick() {  // lockstep: one 10 ms tick
+    host_board::set_time_us(host_board::time_us() + kTickUs);
+    run_loop();
+  }
+
+  void pump_realtime() {
+    const uint64_t wall = wall_us() - start_us_;
+    uint64_t now = host_board::time_us();
+    if (wall > now + 1000000u) start_us_ += wall - now;  // stalled for a second: no backlog
+    const uint64_t target = wall_us() - start_us_;
+    do {
+      now += target > now ? (target - now < kTickUs ? target - now : kTickUs) : 0;
+      host_board::set_time_us(now);
+      to_uart(inbox_.size());
+      do run_loop(); while (host_board::serial_rx_pending() > 0 && !g_stop);
+    } while (now < target);
+  }
+
+  void pump_lockstep() {
+    while (!inbox_.empty()) {
+      // one line at a time (what a host waiting for each reply sends), then its ticks
+      const auto nl = std::find(inbox_.begin(), inbox_.end(), uint8_t('\n'));
+      const size_t len = nl == inbox_.end() ? inbox_.size() : size_t(nl - inbox_.begin()) + 1;
+      const uint32_t before = replies;
+      to_uart(len);
+      while (host_board::serial_rx_pending() > 0) run_loop();
+      if (replies != before && strncmp(reply, "OK T ", 5) == 0) {
+        tick();
+      } else if (replies != before && strncmp(reply, "OK HOME", 7) == 0) {
+        for (int k = 0; k < kHomingTicks && controller.state() == fb::State::kHoming; ++k) tick();
+      }
+      transmit();
+    }
+  }
+
+  // the sketch's transmit ring onto the pty, as far as the pty takes it (never waiting)
+  void transmit() {
+    uint8_t buf[4096];
+    const size_t n = host_board::serial_tx_peek(buf, sizeof buf);
+    if (n == 0) return;
+    if (!client_) return host_board::serial_tx_consume(n);  // sent into the void
+    const ssize_t w = write(master_, buf, n);
+    if (w > 0) host_board::serial_tx_consume(size_t(w));
+  }
+
+  void write_trace() {
+    const double rev = fb::Units().steps_per_rev();
+    const double turns = double(controller.turns());
+    fb::SimStepper end = host_board::stage(motor);  // where this tick's speed takes the stage
+    end.run_for(float(kTickUs) * 1e-6f);
+    fprintf(trace_, "%.2f,%.0f,%.4f,%.0f,%ld\n", double(host_board::time_us()) * 1e-6,
+            double(controller.target_steps()) + turns * rev,
+            double(controller.shaped_steps()) + turns * rev, double(end.position()) + turns * rev,
+            long(controller.turns()));
+  }
+
+  int master_;
+  FILE* trace_;
+  bool lockstep_;
+  bool client_ = false;
+  std::vector<uint8_t> inbox_;
+  uint64_t start_us_ = wall_us();
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  if (!parse(argc, argv, &o)) {
+    fprintf(stderr, "usage: %s [--flash FILE] [--link PATH] [--lockstep] [--trace FILE]\n",
+            argv[0]);
+    return 2;
   }
   signal(SIGTERM, on_signal);
   signal(SIGINT, on_signal);
-  const int master = posix_openpt(O_RDWR | O_NOCTTY);
-  if (master < 0 || grantpt(master) != 0 || unlockpt(master) != 0) {
+  std::string slave;
+  const int master = open_pty(&slave);
+  if (master < 0) {
     perror("pty");
     return 1;
   }
-  const char* slave = ptsname(master);
-  {  // raw mode on the slave side so that nothing echoes or translates
-    const int s = open(slave, O_RDWR | O_NOCTTY);
-    termios t{};
-    tcgetattr(s, &t);
-    cfmakeraw(&t);
-    tcsetattr(s, TCSANOW, &t);
-    close(s);
+  if (!o.link.empty()) {
+    unlink(o.link.c_str());
+    if (symlink(slave.c_str(), o.link.c_str()) != 0) perror("symlink");
   }
-  if (!link_path.empty()) {
-    unlink(link_path.c_str());
-    if (symlink(slave, link_path.c_str()) != 0) perror("symlink");
-  }
-  fcntl(master, F_SETFL, fcntl(master, F_GETFL) | O_NONBLOCK);
-  printf("PORT %s\n", link_path.empty() ? slave : link_path.c_str());
+  printf("PORT %s\n", o.link.empty() ? slave.c_str() : o.link.c_str());
   fflush(stdout);
 
-  fb::FileFlash flash(flash_path);
-  fb::SimStepper stepper;
-  static fb::Controller ctl(&stepper, &flash);  // static: the core's buffers are large
-  ctl.boot();
-  FILE* trace = trace_path.empty() ? nullptr : fopen(trace_path.c_str(), "w");
-  if (trace != nullptr) fprintf(trace, "t_s,target_steps,shaped_steps,motor_steps\n");
-  double sim_t = 0.0, next_tick = now_s();
-  char line[fb::kMaxLine + 1];
-  size_t len = 0;
-  bool overflow = false;
-  char reply[512];
-  auto tick = [&]() {
-    ctl.tick(fb::kTickSeconds);
-    sim_t += fb::kTickSeconds;
-    if (trace != nullptr)
-      fprintf(trace, "%.2f,%ld,%.4f,%ld\n", sim_t, long(ctl.target_steps()),
-              double(ctl.shaped_steps()), long(stepper.position()));
-  };
-  while (!g_stop) {
-    pollfd p{master, POLLIN, 0};
-    const double wait = lockstep ? 0.05 : next_tick - now_s();
-    poll(&p, 1, wait > 0 ? int(wait * 1000) + 1 : 0);
-    uint8_t buf[256];
-    const ssize_t got = read(master, buf, sizeof buf);
-    if (got < 0 && errno == EIO) usleep(2000);  // no client on the pty right now
-    for (ssize_t i = 0; i < got; ++i) {
-      const char c = char(buf[i]);
-      if (c == '\n') {
-        if (overflow) {
-          snprintf(reply, sizeof reply, "ERR 2 TOO_LONG - line longer than the limit");
-          const size_t n = strlen(reply);
-          snprintf(reply + n, sizeof reply - n, "*%02X", fb::xor_checksum(reply, n));
-        } else {
-          ctl.handle_line(line, len, reply, sizeof reply);
-          if (lockstep && len > 2 && line[0] == 'T' && line[1] == ' ' &&
-              strncmp(reply, "OK", 2) == 0)
-            tick();
-          if (lockstep && strncmp(line, "HOME", 4) == 0)
-            for (int k = 0; k < 6000 && ctl.state() == fb::State::kHoming; ++k) tick();
-        }
-        strcat(reply, "\n");
-        for (size_t off = 0, n = strlen(reply); off < n;) {
-          const ssize_t w = write(master, reply + off, n - off);
-          if (w > 0) off += size_t(w);
-          else if (errno == EAGAIN) usleep(200);
-          else break;
-        }
-        len = 0;
-        overflow = false;
-      } else if (len < fb::kMaxLine) {
-        line[len++] = c;
-      } else {
-        overflow = true;  // keep reading to the end of the line, then refuse it whole
-      }
-    }
-    if (!lockstep) {
-      for (int k = 0; k < 10 && now_s() >= next_tick; ++k) {
-        tick();
-        next_tick += fb::kTickSeconds;
-      }
-      if (now_s() > next_tick + 1.0) next_tick = now_s();  // never run a backlog
-    }
-  }
+  FILE* trace = o.trace.empty() ? nullptr : fopen(o.trace.c_str(), "w");
+  if (trace != nullptr) fprintf(trace, "t_s,target_steps,shaped_steps,motor_steps,turns\n");
+  host_board::set_flash(o.flash);
+  fb::SimStepper& stage = host_board::stage(motor);
+  host_board::wire_input(kPinHall, [&stage]() { return stage.hall() ? LOW : HIGH; });
+  host_board::set_time_us(0);
+  setup();
+  Board board(master, trace, o.lockstep);
+  while (!g_stop) board.step(o.lockstep ? 50 : 1);
   if (trace != nullptr) fclose(trace);
-  if (!link_path.empty()) unlink(link_path.c_str());
+  if (!o.link.empty()) unlink(o.link.c_str());
   return 0;
 }

@@ -1,1 +1,0 @@
-../../core/default_shaper.h

@@ -1,1 +1,0 @@
-../../core/fb_core.cpp

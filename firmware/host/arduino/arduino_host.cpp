@@ -1,0 +1,132 @@
+// The simulated ESP32's clock, pins and UART behind Arduino.h (see host_board.h).
+#include <deque>
+#include <map>
+
+#include "Arduino.h"
+#include "host_board.h"
+
+namespace {
+
+uint64_t g_time_us = 0;
+std::map<uint8_t, std::function<int()>> g_inputs;
+std::map<uint8_t, int> g_outputs;
+
+constexpr size_t kUartFifo = 128;  // the ESP32 UART's hardware FIFO [bytes]
+
+struct Uart {
+  std::deque<uint8_t> rx, tx;
+  size_t rx_cap = 256 + kUartFifo;  // arduino-esp32's default receive ring + FIFO
+  size_t tx_cap = kUartFifo;        // no transmit ring until setTxBufferSize
+  bool begun = false;
+};
+Uart g_uart;
+
+}  // namespace
+
+// ---- clock ---------------------------------------------------------------------------------
+unsigned long micros() { return (unsigned long)(uint32_t)g_time_us; }
+unsigned long millis() { return (unsigned long)(uint32_t)(g_time_us / 1000u); }
+void delay(uint32_t ms) { g_time_us += uint64_t(ms) * 1000u; }
+
+// ---- pins ----------------------------------------------------------------------------------
+void pinMode(uint8_t pin, uint8_t mode) {
+  if (mode == OUTPUT) g_outputs[pin] = LOW;
+}
+void digitalWrite(uint8_t pin, uint8_t val) { g_outputs[pin] = val ? HIGH : LOW; }
+int digitalRead(uint8_t pin) {
+  const auto it = g_inputs.find(pin);
+  return it != g_inputs.end() ? it->second() : HIGH;  // an open input with its pull-up
+}
+
+// ---- Print ---------------------------------------------------------------------------------
+size_t Print::write(const uint8_t* buffer, size_t size) {
+  size_t n = 0;
+  while (size-- && write(*buffer++) == 1) ++n;
+  return n;
+}
+size_t Print::print(const char s[]) { return write(s); }
+size_t Print::print(char c) { return write(uint8_t(c)); }
+size_t Print::println(const char s[]) { return print(s) + println(); }
+size_t Print::println(void) { return write((const uint8_t*)"\r\n", 2); }
+
+// ---- HardwareSerial --------------------------------------------------------------------------
+HardwareSerial Serial(0);
+
+HardwareSerial::HardwareSerial(int uart_nr) : uart_nr_(uart_nr) {}
+HardwareSerial::~HardwareSerial() = default;
+void HardwareSerial::begin(unsigned long, uint32_t, int8_t, int8_t, bool, unsigned long,
+                           uint8_t) {
+  g_uart.begun = true;
+}
+void HardwareSerial::end(bool) { g_uart.begun = false; }
+int HardwareSerial::available(void) { return int(g_uart.rx.size()); }
+int HardwareSerial::availableForWrite(void) {
+  return g_uart.begun ? int(g_uart.tx_cap - g_uart.tx.size()) : 0;
+}
+int HardwareSerial::peek(void) { return g_uart.rx.empty() ? -1 : g_uart.rx.front(); }
+int HardwareSerial::read(void) {
+  if (g_uart.rx.empty()) return -1;
+  const int c = g_uart.rx.front();
+  g_uart.rx.pop_front();
+  return c;
+}
+size_t HardwareSerial::read(uint8_t* buffer, size_t size) {
+  size_t n = 0;
+  while (n < size && !g_uart.rx.empty()) buffer[n++] = uint8_t(read());
+  return n;
+}
+void HardwareSerial::flush(void) {}  // the host drains the ring itself (host_board.h)
+size_t HardwareSerial::write(uint8_t c) { return write(&c, 1); }
+size_t HardwareSerial::write(const uint8_t* buffer, size_t size) {
+  // The real one blocks until everything is queued; the sketch never lets it (it checks
+  // availableForWrite first), and a host write never waits: what does not fit is not queued.
+  size_t n = 0;
+  while (g_uart.begun && n < size && g_uart.tx.size() < g_uart.tx_cap) g_uart.tx.push_back(buffer[n++]);
+  return n;
+}
+size_t HardwareSerial::setRxBufferSize(size_t new_size) {
+  if (g_uart.begun) return 0;  // as on the ESP32: only before begin()
+  g_uart.rx_cap = new_size + kUartFifo;
+  return new_size;
+}
+size_t HardwareSerial::setTxBufferSize(size_t new_size) {
+  if (g_uart.begun) return 0;
+  g_uart.tx_cap = (new_size > kUartFifo ? new_size : 0) + kUartFifo;
+  return new_size;
+}
+HardwareSerial::operator bool() const { return g_uart.begun; }
+
+// ---- host side ----------------------------------------------------------------------------
+namespace host_board {
+
+void set_time_us(uint64_t t) { g_time_us = t; }
+uint64_t time_us() { return g_time_us; }
+
+size_t serial_rx_room() { return g_uart.rx_cap - g_uart.rx.size(); }
+size_t serial_receive(const uint8_t* data, size_t n) {
+  size_t k = 0;
+  while (k < n && g_uart.rx.size() < g_uart.rx_cap) g_uart.rx.push_back(data[k++]);
+  return k;
+}
+size_t serial_rx_pending() { return g_uart.rx.size(); }
+size_t serial_tx_pending() { return g_uart.tx.size(); }
+size_t serial_tx_peek(uint8_t* out, size_t cap) {
+  size_t n = 0;
+  for (auto it = g_uart.tx.begin(); it != g_uart.tx.end() && n < cap; ++it) out[n++] = *it;
+  return n;
+}
+void serial_tx_consume(size_t n) {
+  while (n-- > 0 && !g_uart.tx.empty()) g_uart.tx.pop_front();
+}
+void serial_reset() {
+  g_uart.rx.clear();
+  g_uart.tx.clear();
+}
+
+void wire_input(uint8_t pin, std::function<int()> level) { g_inputs[pin] = std::move(level); }
+int output_level(uint8_t pin) {
+  const auto it = g_outputs.find(pin);
+  return it != g_outputs.end() ? it->second : -1;
+}
+
+}  // namespace host_board
