@@ -1,31 +1,32 @@
-// "Flash" for the host: one file, written atomically (temporary file + rename).
+// "Flash" for the host core tests: a file (FileFlash) or RAM with a fault switch (RamFlash).
 #pragma once
-#include <stdio.h>
+#include <string.h>
 
 #include <string>
+#include <vector>
+
+#include "durable_file.h"
 
 #include "fb_core.h"
 
 namespace fb {
 
+// A Flash as one file, replaced atomically and durably (durable_file.h: temp file, fsync,
+// rename, folder fsync). read() returns 0 only when there is no file: a file that exists but
+// cannot be read whole (empty, too large) is handed on as one byte the core reports corrupt.
 class FileFlash : public Flash {
  public:
   explicit FileFlash(std::string path) : path_(std::move(path)) {}
   size_t read(uint8_t* buf, size_t cap) override {
-    FILE* f = fopen(path_.c_str(), "rb");
-    if (f == nullptr) return 0;
-    const size_t n = fread(buf, 1, cap, f);
-    fclose(f);
-    return n;
+    std::vector<uint8_t> v;
+    if (path_.empty() || !host::posix_files().read(path_, &v)) return 0;
+    if (v.empty() || v.size() > cap) return buf[0] = 0, 1;
+    memcpy(buf, v.data(), v.size());
+    return v.size();
   }
   bool write(const uint8_t* buf, size_t n) override {
     if (path_.empty()) return true;  // no file: RAM only
-    const std::string tmp = path_ + ".tmp";
-    FILE* f = fopen(tmp.c_str(), "wb");
-    if (f == nullptr) return false;
-    const bool ok = (n == 0 || fwrite(buf, 1, n, f) == n) && fflush(f) == 0;
-    fclose(f);
-    return ok && rename(tmp.c_str(), path_.c_str()) == 0;
+    return host::atomic_replace(host::posix_files(), path_, buf, n);
   }
 
  private:

@@ -8,7 +8,7 @@ out=../../build/fuzz
 mkdir -p "$out/corpus"
 clang++ -std=c++17 -O1 -g -ffp-contract=off -fsanitize=fuzzer,address,undefined \
   -fno-sanitize-recover=undefined -I../core -I. \
-  fuzz_protocol.cpp ../core/fb_core.cpp -o "$out/fuzz_protocol"
+  fuzz_protocol.cpp ../core/*.cpp durable_file.cpp -o "$out/fuzz_protocol"
 "$out/fuzz_protocol" -max_total_time="$seconds" -max_len=4096 -print_final_stats=1 \
   -artifact_prefix="$out/" \
   "$out/corpus" fuzz_corpus 2>&1 | tail -n 25

@@ -148,7 +148,10 @@ static void test_power_cuts() {
 }
 
 static void test_damaged_store() {
-  char dir[] = "/tmp/fb_power_cut_XXXXXX";
+  // real files (tmpfs when there is one: 1600 rewrites of a file on ext4 wait for the disk)
+  struct stat shm{};
+  char dir[64];
+  snprintf(dir, sizeof dir, "%s/fb_power_cut_XXXXXX", stat("/dev/shm", &shm) == 0 ? "/dev/shm" : "/tmp");
   CHECK(mkdtemp(dir) != nullptr);
   const std::string path = std::string(dir) + "/belt.flash";
   host_board::set_flash(path);

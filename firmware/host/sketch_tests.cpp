@@ -87,7 +87,7 @@ static void test_host_not_reading() {
   CHECK(bytes_whole == got.size());
   CHECK(whole > 0 && whole < sent);
   auto st = harness::status_fields();
-  const long dropped = atol(st.at("dropped").c_str());
+  const long dropped = atol(st["dropped"].c_str());
   // each dropped STATUS reply is at least as long as the shortest one that got out
   CHECK(whole > 0 && dropped >= long(sent - whole) * long(shortest));
   CHECK(st["frames"] == "1");
