@@ -48,7 +48,12 @@ foreach(t sketch_tests power_cut_tests)
   target_link_libraries(fb_${t} arduino_host fbsketchcore)
 endforeach()
 
+# the virtual board as a program on its pty
+add_executable(fb_virtual_board_tests virtual_board_tests.cpp)
+target_link_libraries(fb_virtual_board_tests fbcore)
+
 enable_testing()
 add_test(NAME core COMMAND fb_core_tests ${CMAKE_CURRENT_SOURCE_DIR}/../../data/vectors)
 add_test(NAME sketch COMMAND fb_sketch_tests)
 add_test(NAME power_cut COMMAND fb_power_cut_tests)
+add_test(NAME virtual_board COMMAND fb_virtual_board_tests $<TARGET_FILE:fb_virtual_board>)

@@ -90,12 +90,16 @@ int open_pty(std::string* slave_name) {
 
 class Board {
  public:
-  Board(int master, FILE* trace, bool lockstep)
-      : master_(master), trace_(trace), lockstep_(lockstep) {}
+  Board(int master, std::string slave, FILE* trace, bool lockstep)
+      : master_(master), slave_(std::move(slave)), trace_(trace), lockstep_(lockstep) {}
 
-  void step(int timeout_ms) {
+  void step() {
+    // sleep until input, or (real time) until the sketch's next tick is due
+    const uint32_t since_tick = uint32_t(host_board::time_us()) - last_tick_us;
+    const long wait_us = lockstep_ ? 50000 : (since_tick >= kTickUs ? 0 : long(kTickUs - since_tick));
+    const timespec timeout{0, client_ ? wait_us * 1000 : 0};
     pollfd p{master_, POLLIN, 0};
-    poll(&p, 1, client_ ? timeout_ms : 0);
+    ppoll(&p, 1, &timeout, nullptr);
     receive();
     if (!client_) usleep(2000);  // nobody on the pty: no busy loop
     if (lockstep_) {
@@ -112,6 +116,7 @@ class Board {
     uint8_t buf[1024];
     const ssize_t got = inbox_.size() < 65536 ? read(master_, buf, sizeof buf) : 0;
     if (got < 0 && errno == EIO) {
+      if (client_) forget_unread();
       client_ = false;
       return;
     }
@@ -122,6 +127,13 @@ class Board {
       inbox_.clear();
     }
     if (got > 0) inbox_.insert(inbox_.end(), buf, buf + got);
+  }
+
+  // The client went away: replies it did not read wait in the pty for whoever opens it next
+  // (the kernel keeps them); open our side of the slave once to discard them.
+  void forget_unread() {
+    const int s = open(slave_.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK);
+    if (s >= 0) tcflush(s, TCIFLUSH), close(s);
   }
 
   // the wire: the inbox into the UART's receive ring as far as it has room
@@ -193,6 +205,7 @@ class Board {
   }
 
   int master_;
+  std::string slave_;
   FILE* trace_;
   bool lockstep_;
   bool client_ = false;
@@ -231,8 +244,8 @@ int main(int argc, char** argv) {
   host_board::wire_input(kPinHall, [&stage]() { return stage.hall() ? LOW : HIGH; });
   host_board::set_time_us(0);
   setup();
-  Board board(master, trace, o.lockstep);
-  while (!g_stop) board.step(o.lockstep ? 50 : 1);
+  Board board(master, slave, trace, o.lockstep);
+  while (!g_stop) board.step();
   if (trace != nullptr) fclose(trace);
   if (!o.link.empty()) unlink(o.link.c_str());
   return 0;
