@@ -60,7 +60,7 @@ uint32_t last_tick_us = 0;
 
 // A reply goes out whole or not at all: when the host does not read, the transmit ring fills
 // up and the reply is dropped and counted (STATUS dropped=), never waited for.
-static void send(const char* s, size_t n) {
+static void send_reply(const char* s, size_t n) {
   ++replies;
   if (size_t(Serial.availableForWrite()) >= n) {
     Serial.write(reinterpret_cast<const uint8_t*>(s), n);
@@ -86,7 +86,7 @@ void loop() {
   motor.runSpeed();
   for (int k = 0; k < kBytesPerLoop && Serial.available() > 0; ++k) {
     const size_t n = controller.feed(char(Serial.read()), reply, sizeof reply);
-    if (n > 0) send(reply, n);
+    if (n > 0) send_reply(reply, n);
   }
   const uint32_t now = micros();
   if (now - last_tick_us >= kTickUs) {  // the 100 Hz update, time passed in
