@@ -75,8 +75,8 @@ class HardwareSerial : public Stream {
   size_t setTxBufferSize(size_t new_size);
   operator bool() const;
 
- private:
-  int uart_nr_;
+ protected:
+  int _uart_nr;
 };
 
 extern HardwareSerial Serial;

@@ -52,7 +52,7 @@ size_t Print::println(void) { return write((const uint8_t*)"\r\n", 2); }
 // ---- HardwareSerial --------------------------------------------------------------------------
 HardwareSerial Serial(0);
 
-HardwareSerial::HardwareSerial(int uart_nr) : uart_nr_(uart_nr) {}
+HardwareSerial::HardwareSerial(int uart_nr) : _uart_nr(uart_nr) {}
 HardwareSerial::~HardwareSerial() = default;
 void HardwareSerial::begin(unsigned long, uint32_t, int8_t, int8_t, bool, unsigned long,
                            uint8_t) {
