@@ -96,8 +96,8 @@ class Board {
   void step() {
     // sleep until input, or (real time) until the sketch's next tick is due
     const uint32_t since_tick = uint32_t(host_board::time_us()) - last_tick_us;
-    const long wait_us = lockstep_ ? 50000 : (since_tick >= kTickUs ? 0 : long(kTickUs - since_tick));
-    const timespec timeout{0, client_ ? wait_us * 1000 : 0};
+    const long wait_us = lockstep_ ? 50000 : long(kTickUs - std::min<uint64_t>(since_tick, kTickUs));
+    const timespec timeout{0, client_ && inbox_.empty() ? wait_us * 1000 : 0};
     pollfd p{master_, POLLIN, 0};
     ppoll(&p, 1, &timeout, nullptr);
     receive();
@@ -138,7 +138,7 @@ class Board {
 
   // the wire: the inbox into the UART's receive ring as far as it has room
   void to_uart(size_t max) {
-    const size_t n = host_board::serial_receive(inbox_.data(), inbox_.size() < max ? inbox_.size() : max);
+    const size_t n = host_board::serial_receive(inbox_.data(), std::min(inbox_.size(), max));
     inbox_.erase(inbox_.begin(), inbox_.begin() + long(n));
   }
 
