@@ -30,7 +30,8 @@ add_library(fbsketchcore STATIC ${SKETCH_CORE_SOURCES})
 target_include_directories(fbsketchcore PUBLIC ${SKETCH}/src)
 # stand-ins for Arduino (ESP32 core 3.x), Preferences and AccelStepper 1.64, and the simulated
 # board behind them (clock, UART, pins, stage, flash files written the careful way)
-add_library(arduino_host STATIC arduino/arduino_host.cpp arduino/accelstepper_host.cpp
+add_library(arduino_host STATIC arduino/clock_and_pins.cpp arduino/hardware_serial.cpp
+            arduino/accelstepper_host.cpp
             arduino/preferences_host.cpp)
 target_include_directories(arduino_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/arduino
                            ${CMAKE_CURRENT_SOURCE_DIR} ${SKETCH}/src)

@@ -1,15 +1,11 @@
-// The simulated ESP32's clock, pins and UART behind Arduino.h (see host_board.h).
+// The simulated ESP32's UART behind Arduino.h's HardwareSerial (see host_board.h): a receive
+// ring the wire fills, a transmit ring the wire drains, both bounded as on the ESP32.
 #include <deque>
-#include <map>
 
 #include "Arduino.h"
 #include "host_board.h"
 
 namespace {
-
-uint64_t g_time_us = 0;
-std::map<uint8_t, std::function<int()>> g_inputs;
-std::map<uint8_t, int> g_outputs;
 
 constexpr size_t kUartFifo = 128;  // the ESP32 UART's hardware FIFO [bytes]
 
@@ -22,21 +18,6 @@ struct Uart {
 Uart g_uart;
 
 }  // namespace
-
-// ---- clock ---------------------------------------------------------------------------------
-unsigned long micros() { return (unsigned long)(uint32_t)g_time_us; }
-unsigned long millis() { return (unsigned long)(uint32_t)(g_time_us / 1000u); }
-void delay(uint32_t ms) { g_time_us += uint64_t(ms) * 1000u; }
-
-// ---- pins ----------------------------------------------------------------------------------
-void pinMode(uint8_t pin, uint8_t mode) {
-  if (mode == OUTPUT) g_outputs[pin] = LOW;
-}
-void digitalWrite(uint8_t pin, uint8_t val) { g_outputs[pin] = val ? HIGH : LOW; }
-int digitalRead(uint8_t pin) {
-  const auto it = g_inputs.find(pin);
-  return it != g_inputs.end() ? it->second() : HIGH;  // an open input with its pull-up
-}
 
 // ---- Print ---------------------------------------------------------------------------------
 size_t Print::write(const uint8_t* buffer, size_t size) {
@@ -99,9 +80,6 @@ HardwareSerial::operator bool() const { return g_uart.begun; }
 // ---- host side ----------------------------------------------------------------------------
 namespace host_board {
 
-void set_time_us(uint64_t t) { g_time_us = t; }
-uint64_t time_us() { return g_time_us; }
-
 size_t serial_rx_room() { return g_uart.rx_cap - g_uart.rx.size(); }
 size_t serial_receive(const uint8_t* data, size_t n) {
   size_t k = 0;
@@ -121,12 +99,6 @@ void serial_tx_consume(size_t n) {
 void serial_reset() {
   g_uart.rx.clear();
   g_uart.tx.clear();
-}
-
-void wire_input(uint8_t pin, std::function<int()> level) { g_inputs[pin] = std::move(level); }
-int output_level(uint8_t pin) {
-  const auto it = g_outputs.find(pin);
-  return it != g_outputs.end() ? it->second : -1;
 }
 
 }  // namespace host_board
