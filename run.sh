@@ -13,6 +13,12 @@ if [ ! -f "$stamp" ] || [ environment.txt -nt "$stamp" ] || [ pyproject.toml -nt
   .venv/bin/python -m pip install -q --disable-pip-version-check --no-deps --no-build-isolation -e .
   touch "$stamp"
 fi
+# Notebooks are stored without outputs: .gitattributes names the filter, this clone runs it.
+nbstrip="python3 flyingbelt/nbstrip.py"
+if git rev-parse --is-inside-work-tree >/dev/null 2>&1 \
+    && [ "$(git config --get filter.nbstrip.clean || true)" != "$nbstrip" ]; then
+  git config filter.nbstrip.clean "$nbstrip"
+fi
 export MPLBACKEND=${MPLBACKEND:-Agg}
 if [ "${1:-}" = "--test" ]; then
   shift
