@@ -130,3 +130,17 @@ def test_git_stores_a_notebook_saved_with_outputs_without_them(tmp_path):
     # the engineer's working copy keeps its outputs, and git sees nothing to commit
     assert (repo / "notebooks" / "x.ipynb").read_text(encoding="utf-8") == saved
     assert _git("status", "--porcelain", cwd=repo) == ""
+
+
+ISSUE_REFERENCE = re.compile(r"\bissues?\s*#?\s*\d+|(?<![\w&/])#\d+\b", re.IGNORECASE)
+
+
+def test_notebook_text_speaks_to_users_not_to_the_tracker():
+    for path, text in committed_notebooks().items():
+        for i, cell in enumerate(json.loads(text)["cells"]):
+            source = "".join(cell["source"])
+            if cell["cell_type"] == "code":  # comments and strings only matter in prose
+                source = "\n".join(line.split("#", 1)[1] for line in source.splitlines()
+                                   if "#" in line)
+            m = ISSUE_REFERENCE.search(source)
+            assert m is None, f"{path}: cell {i} refers to {m.group(0)!r}; say what it means"

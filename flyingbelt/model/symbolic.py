@@ -26,10 +26,11 @@ in the belt frame, whose x2 axis passes through the buckle P2 = r2·(1, 0, 0); t
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
-from functools import cache
 
 import sympy as sp
+from tqdm.auto import tqdm
 
 PARAM_NAMES = ("l_A", "l_B", "l_C", "r1", "r2", "c2", "kappa", "m2", "Jx", "Jy", "Jz", "g")
 DAMPING_NAMES = ("c_v", "c_w")  # [N s/m] CoM drag, [N m s] drag on rotation relative to rotor
@@ -113,6 +114,31 @@ def rigid_body(q, qd, R, u_com, mass, inertia_diag) -> Lagrangian:
     return Lagrangian(M, fV, T, w, v_com)
 
 
+def _cached_derivation(derive):
+    """Cache ``derive``'s result per argument values; ``progress=True`` shows a tqdm bar over
+    its stages when it actually derives (the first call: several seconds of sympy)."""
+    results: dict = {}
+
+    @functools.wraps(derive)
+    def wrapper(*args, progress: bool = False, **kwargs):
+        key = (args, tuple(sorted(kwargs.items())))
+        if key not in results:
+            results[key] = derive(*args, progress=progress, **kwargs)
+        return results[key]
+
+    return wrapper
+
+
+def _stages(desc: str, names: tuple[str, ...], progress: bool):
+    """A tqdm bar over named stages: ``next(bar)`` before each stage, names as the postfix."""
+    bar = tqdm(total=len(names), desc=desc, unit="stage", disable=not progress)
+    for name in names:
+        bar.set_postfix_str(name)
+        yield name
+        bar.update()
+    bar.close()
+
+
 # ---------------------------------------------------------------------------------------
 # The simulation form
 # ---------------------------------------------------------------------------------------
@@ -145,8 +171,11 @@ class SimulationModel:
     kinetic: sp.Expr
 
 
-@cache
-def simulation_model() -> SimulationModel:
+@_cached_derivation
+def simulation_model(*, progress: bool = False) -> SimulationModel:
+    """The derivation (cached); ``progress`` shows its stages (a tqdm bar)."""
+    stage = _stages("simulation model", ("belt inertia", "cables", "f^D"), progress)
+    next(stage)
     q = sp.Matrix(sp.symbols("X Y Z yaw pitch roll", real=True))
     qd = sp.Matrix(sp.symbols("Xd Yd Zd yawd pitchd rolld", real=True))
     R = zyx(*q[3:, 0])
@@ -158,6 +187,7 @@ def simulation_model() -> SimulationModel:
     w_rel = body.omega_body - R.T * sp.Matrix([0, 0, alpha_d])
     fR = -c_v * body.v_com.jacobian(qd).T * body.v_com \
         - c_w * body.omega_body.jacobian(qd).T * w_rel
+    next(stage)
     lengths = (l_A, l_B, l_C)
     R1 = rot_z(alpha)
     c = []
@@ -167,10 +197,12 @@ def simulation_model() -> SimulationModel:
     c = sp.Matrix(c)
     Cq = c.jacobian(q)
     c_a = c.diff(alpha)
+    next(stage)
     fD = -(Cq * qd).jacobian(q) * qd - 2 * c_a.jacobian(q) * qd * alpha_d \
         - c_a.diff(alpha) * alpha_d**2 - c_a * alpha_dd
     cdot = Cq * qd + c_a * alpha_d
     buckle = q[:3, 0] + R * sp.Matrix([r2, 0, 0])
+    next(stage, None)
     return SimulationModel(q, qd, body.M, fE, body.fV, fR, c, Cq, c_a, fD, cdot, R, buckle,
                            body.T + V, body.T)
 
@@ -193,16 +225,22 @@ class PaperDAE:
     fD: sp.Matrix
 
 
-@cache
-def paper_dae(J1: tuple[float, float, float] = (1e-3, 1e-3, 2e-3), m1: float = 0.1) -> PaperDAE:
+@_cached_derivation
+def paper_dae(J1: tuple[float, float, float] = (1e-3, 1e-3, 2e-3), m1: float = 0.1, *,
+              progress: bool = False) -> PaperDAE:
     """The paper's DAE; the rotor's mass properties do not affect the belt (its motion is
-    prescribed), so nominal values are used. The driving constraint is φ1 − α(t) = 0."""
+    prescribed), so nominal values are used. The driving constraint is φ1 − α(t) = 0.
+    Cached; the first call takes ~15 s of sympy, ``progress`` shows its stages (tqdm)."""
+    stage = _stages("paper's DAE", ("rotor inertia", "belt inertia", "constraints", "f^D"),
+                    progress)
+    next(stage)
     q1 = sp.Matrix(sp.symbols("X1 Y1 Z1 psi1 theta1 phi1", real=True))
     q2 = sp.Matrix(sp.symbols("X2 Y2 Z2 psi2 theta2 phi2", real=True))
     qd1 = sp.Matrix(sp.symbols("X1d Y1d Z1d psi1d theta1d phi1d", real=True))
     qd2 = sp.Matrix(sp.symbols("X2d Y2d Z2d psi2d theta2d phi2d", real=True))
     T1, T2 = zxz(*q1[3:, 0]), zxz(*q2[3:, 0])
     b1 = rigid_body(q1, qd1, T1, sp.zeros(3, 1), m1, J1)
+    next(stage)
     b2 = rigid_body(q2, qd2, T2, sp.Matrix([c2, 0, 0]), m2, (Jx, Jy, Jz))
     q = sp.Matrix.vstack(q1, q2)
     qd = sp.Matrix.vstack(qd1, qd2)
@@ -210,6 +248,7 @@ def paper_dae(J1: tuple[float, float, float] = (1e-3, 1e-3, 2e-3), m1: float = 0
     fV = sp.Matrix.vstack(b1.fV, b2.fV)
     V = m1 * g * q1[2] + m2 * g * (q2[:3, 0] + T2 * sp.Matrix([c2, 0, 0]))[2]
     fE = -sp.Matrix([V]).jacobian(q).T
+    next(stage)
     # α(t) as a function of time for the driving constraint
     a_t = sp.Function("alpha", real=True)(t)
     rotor = [q1[0], q1[1], q1[2], q1[3], q1[4], q1[5] - a_t]  # X1^0 = ... = ϑ1^0 = 0
@@ -221,6 +260,8 @@ def paper_dae(J1: tuple[float, float, float] = (1e-3, 1e-3, 2e-3), m1: float = 0
     c = sp.Matrix(rotor + cables)
     Cq = c.jacobian(q)
     c_t = c.diff(t)
+    next(stage)
     # c̈ = C_q q̈ + (C_q q̇)_q q̇ + 2 C_qt q̇ + c_tt = 0
     fD = -(Cq * qd).jacobian(q) * qd - 2 * c_t.jacobian(q) * qd - c_t.diff(t)
+    next(stage, None)
     return PaperDAE(q, qd, M, fE, fV, c, Cq, fD)
