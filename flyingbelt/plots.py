@@ -55,19 +55,24 @@ def ptp(results: dict, ax=None):
     return ax
 
 
-def sensitivity(shapers: dict, omegas, xi: float = 0.0, ax=None, omega_rad_s=None):
-    """V(ω) of each shaper, with the design modes marked."""
+def sensitivity(shapers: dict, omegas, xi: float = 0.0, ax=None, omega_rad_s=None,
+                model_omegas=()):
+    """V(ω) of each shaper at damping ``xi``, with the design modes ``omegas`` (dashed) and,
+    if given, the model's modes ``model_omegas`` (dotted red) marked; legend and labels."""
     w = np.linspace(0.5, 8.0, 1500) if omega_rad_s is None else omega_rad_s
     if ax is None:
         _, ax = plt.subplots(figsize=(7, 4))
     for name, s in shapers.items():
         ax.plot(w, s.sensitivity(w, xi), label=f"{name} ({s.duration_s:.2f} s)")
-    for om in omegas:
-        ax.axvline(om, color="0.6", ls="--", lw=0.8)
-    ax.axhline(0.05, color="0.8", lw=0.8)
-    ax.set(xlabel="ω [rad/s]", ylabel="residual vibration V", ylim=(0, 1.05),
-           title="shaper sensitivity (dashed: design modes, grey: 5 %)")
-    ax.legend()
+    for i, om in enumerate(omegas):
+        ax.axvline(om, color="0.5", ls="--", lw=0.9, label="design modes" if i == 0 else None)
+    for i, om in enumerate(model_omegas):
+        ax.axvline(om, color="tab:red", ls=":", lw=1.2,
+                   label="model's modes" if i == 0 else None)
+    ax.axhline(0.05, color="0.8", lw=0.8, label="5 %")
+    ax.set(xlabel="ω [rad/s]", ylabel="residual vibration V [-]", ylim=(0, 1.05),
+           title="shaper sensitivity V(ω)")
+    ax.legend(fontsize=8)
     return ax
 
 
