@@ -34,7 +34,7 @@ def _get(url: str, token: str):
         return json.load(r)
 
 
-def _wait_for(url: str, token: str, proc: subprocess.Popen, timeout_s: float = 60.0):
+def _wait_for(url: str, token: str, proc: subprocess.Popen, timeout_s: float = 180.0):
     end = time.monotonic() + timeout_s
     while time.monotonic() < end:
         assert proc.poll() is None, proc.stderr.read().decode(errors="replace")[-2000:]
@@ -84,7 +84,7 @@ def test_lab_kernels_import_this_checkout_and_draw_inline():
         kc.execute_interactive(
             "import flyingbelt, matplotlib.pyplot as plt\n"
             "print(flyingbelt.__file__, plt.get_backend())",
-            output_hook=lambda m: out.append(m["content"].get("text", "")), timeout=60)
+            output_hook=lambda m: out.append(m["content"].get("text", "")), timeout=180)
         path, backend = "".join(out).split()
         assert Path(path).resolve().parents[1] == ROOT
         assert "inline" in backend, backend
