@@ -18,6 +18,8 @@ from flyingbelt.shaping.coeffs import crc32_of_taps
 MAX_LINE = 200
 CHUNK_TAPS = 16
 PROTOCOL_VERSION = 1
+#: The largest target angle the board accepts [deg] (a bigger one is refused with ERR 5).
+MAX_ANGLE_DEG = 36000.0
 
 
 class ProtocolError(ValueError):
@@ -41,10 +43,24 @@ def encode(*fields) -> bytes:
 
 
 def format_angle(deg: float) -> str:
-    """Degrees for the wire; NaN and ∞ are refused here already."""
+    """Degrees for the wire; NaN, ∞ and |deg| > 36000 are refused here already."""
     if not math.isfinite(deg):
         raise ProtocolError(f"angle must be finite, got {deg}")
+    if abs(deg) > MAX_ANGLE_DEG:
+        raise ProtocolError(f"angle {deg:g} deg is outside ±{MAX_ANGLE_DEG:g} deg")
     return f"{deg:.4f}"
+
+
+def check_angles(angles_deg, source: str = "angles") -> None:
+    """Refuse a whole sequence before anything is sent: the first bad angle is named by its
+    row (1-based) and value."""
+    a = np.asarray(angles_deg, dtype=float).ravel()
+    with np.errstate(invalid="ignore"):
+        bad = ~(np.abs(a) <= MAX_ANGLE_DEG)  # NaN compares false, so it is bad too
+    if np.any(bad):
+        i = int(np.argmax(bad))
+        raise ProtocolError(f"{source}: row {i + 1}: angle {a[i]:g} deg is not finite or "
+                            f"outside ±{MAX_ANGLE_DEG:g} deg; nothing was sent")
 
 
 @dataclass(frozen=True)
@@ -81,6 +97,27 @@ def decode(raw: bytes) -> Reply:
 
 def status_fields(reply: Reply) -> dict[str, str]:
     return dict(f.split("=", 1) for f in reply.fields if "=" in f)
+
+
+def command_of(line: bytes) -> tuple[str, str]:
+    """The command a request line names and its first argument ("" if none)."""
+    body = line.decode("ascii", "replace").strip().split("*", 1)[0]
+    parts = body.split()
+    return (parts[0] if parts else "", parts[1] if len(parts) > 1 else "")
+
+
+def answers(reply: Reply, line: bytes) -> bool:
+    """Whether ``reply`` is the board's reply to the request ``line``: it names the same
+    command (``T`` and ``UC`` also echo their sequence number or index). An ``ERR`` naming
+    ``-`` (the board could not parse the line) is taken as the reply to the line just sent."""
+    cmd, arg = command_of(line)
+    if not reply.ok and reply.command == "-":
+        return True
+    if reply.command != cmd:
+        return False
+    if reply.ok and cmd in ("T", "UC"):
+        return bool(reply.fields) and reply.fields[0] == arg
+    return True
 
 
 def upload_lines(taps: np.ndarray, ts_s: float) -> list[bytes]:
