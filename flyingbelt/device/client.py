@@ -32,13 +32,21 @@ import numpy as np
 import serial
 
 from flyingbelt.device.compat import board_compatibility
-from flyingbelt.device.hello import BoardInfo, NotABoardError
+from flyingbelt.device.errors import (
+    DeviceError,
+    ForeignPortError,
+    HandshakeError,
+    LinkError,
+    NotABoardError,
+)
+from flyingbelt.device.hello import BoardInfo
 from flyingbelt.device.ports import PortInUseError, foreign_terminal, is_pty, open_exclusive
 from flyingbelt.device.protocol import (
     PROTOCOL_VERSION,
     ProtocolError,
     Reply,
     answers,
+    check_angles,
     decode,
     encode,
     format_angle,
@@ -55,22 +63,6 @@ QUIET_S = 0.05
 #: Draining stray bytes stops after this long even if they keep coming [s].
 DRAIN_MAX_S = 1.0
 HELLO_TRIES = 3
-
-
-class DeviceError(RuntimeError):
-    """The board refused a command or did not answer; the message says which and why."""
-
-
-class LinkError(DeviceError):
-    """No (matching) reply: the link, not the board's judgement, failed."""
-
-
-class HandshakeError(LinkError):
-    """The port opened, but no HELLO reply came from it."""
-
-
-class ForeignPortError(DeviceError):
-    """The port now belongs to another program; nothing was written to it."""
 
 
 _LINK_FAULTS = (serial.SerialException, OSError, LinkError)
@@ -151,10 +143,10 @@ class BeltClient:
                 self._connect()
                 self.reconnects += 1
                 return
+            except NotABoardError as e:
+                raise NotABoardError(f"{e}; not reconnecting to it") from None
             except ForeignPortError:
                 raise
-            except NotABoardError as e:
-                raise ForeignPortError(f"{e}; not reconnecting to it") from None
             except DeviceError as e:
                 if bare_pty and isinstance(e, HandshakeError):
                     raise ForeignPortError(
@@ -331,6 +323,8 @@ class BeltClient:
         """Send targets at ``rate_hz`` (``paced=False``: as fast as acknowledged, for a
         lock-stepped virtual board; ``window`` > 1 then writes that many frames before reading
         their replies); returns the number of frames sent."""
+        if isinstance(angles_deg, (list, tuple, np.ndarray)):
+            check_angles(angles_deg)  # the whole sequence, before the first frame
         if window > 1:
             if paced:
                 raise ValueError("window > 1 needs paced=False")
@@ -383,4 +377,4 @@ def angles_for_move(start_deg: float, stop_deg: float, hold_s: float = 10.0,
 
 
 __all__ = ["BeltClient", "DeviceError", "ForeignPortError", "HandshakeError", "LinkError",
-           "ProtocolError", "angles_for_move"]
+           "NotABoardError", "ProtocolError", "angles_for_move"]

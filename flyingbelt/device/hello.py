@@ -5,12 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from flyingbelt.device.compat import BOARD_TICK_US
+from flyingbelt.device.errors import NotABoardError
 from flyingbelt.device.protocol import Reply
 from flyingbelt.shaping.coeffs import FIRMWARE_MAX_TAPS
-
-
-class NotABoardError(RuntimeError):
-    """Something answered HELLO, but not a flyingbelt board."""
 
 
 @dataclass(frozen=True)
