@@ -4,6 +4,7 @@ restart on the same flash, faults, bad frames, reconnection and a 10-minute stre
 import json
 import os
 import random
+import zlib
 
 import numpy as np
 import pytest
@@ -156,7 +157,11 @@ def test_cli_upload_and_status(tmp_path, capsys, shaper, monkeypatch):
         assert main(["status", "--json"]) == 0
         doc = json.loads(capsys.readouterr().out)
     assert doc["shaper_crc32"] == f"{crc32_of_taps(shaper.taps):08x}"
-    assert doc["shaper_taps"] == shaper.n and len(doc["shaper_crc32"]) == 8
+    # independent of the package's CRC helper: zlib over the file's own taps as float32 LE
+    taps_text = xml.read_text().split("<taps", 1)[1].split(">", 1)[1].split("<", 1)[0]
+    file_crc = zlib.crc32(np.array(taps_text.split(), dtype="<f4").tobytes())
+    assert int(doc["shaper_crc32"], 16) == file_crc
+    assert (doc["shaper_taps"], doc["ts_us"], doc["state"]) == (shaper.n, 10000, "STOPPED")
 
 
 def test_cli_without_a_port_says_so(capsys, monkeypatch):

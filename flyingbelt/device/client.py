@@ -83,6 +83,7 @@ class BeltClient:
         self.reconnects = 0
         self.skipped = 0  # lines that were not the reply to what was sent
         self.drained = 0  # stray bytes discarded while resynchronising
+        self.hello_attempts = 0  # HELLOs the last handshake needed
         self._buf = b""
 
     # -- connection -----------------------------------------------------------------------
@@ -238,7 +239,8 @@ class BeltClient:
         """Resynchronise and handshake (up to ``HELLO_TRIES`` times)."""
         line = encode("HELLO", PROTOCOL_VERSION)
         last: Exception | None = None
-        for _ in range(HELLO_TRIES):
+        for attempt in range(1, HELLO_TRIES + 1):
+            self.hello_attempts = attempt
             try:
                 self._resync()
                 reply = self._exchange(line)
