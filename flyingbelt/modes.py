@@ -136,11 +136,19 @@ class ModalSet:
             raise ValueError(f"modes file {path} has no [[mode]] entries")
         modes = []
         for i, e in enumerate(entries):
+            where = f"modes file {path}: mode {i + 1}"
             if "omega_rad_s" not in e:
-                raise ValueError(f"modes file {path}: mode {i + 1} has no omega_rad_s")
+                raise ValueError(f"{where} has no omega_rad_s")
             xi = e.get("xi", 0.0)
             band = e.get("band_rad_s")
-            modes.append(Mode(e["omega_rad_s"], 0.0 if xi is None else xi,
-                              e.get("name", f"mode {i + 1}"),
-                              tuple(band) if band is not None else None, int(e.get("order", 1))))
+            order = e.get("order", 1)
+            if isinstance(order, bool) or not isinstance(order, int):
+                raise ValueError(f"{where}: order = {order!r} must be 0 (ZV), 1 (ZVD) or "
+                                 "2 (ZVDD)")
+            try:
+                modes.append(Mode(e["omega_rad_s"], 0.0 if xi is None else xi,
+                                  e.get("name", f"mode {i + 1}"),
+                                  tuple(band) if band is not None else None, order))
+            except (ValueError, TypeError) as err:
+                raise ValueError(f"{where}: {err}") from None
         return cls(tuple(modes))

@@ -27,12 +27,15 @@ def cmd_virtual_board(args) -> int:
 
 
 def cmd_upload(args) -> int:
-    from flyingbelt.device import BeltClient
+    from flyingbelt.device import BeltClient, board_compatibility
     from flyingbelt.shaping.coeffs import load_xml
 
     shaper = load_xml(args.xml)  # validated before anything is sent
+    problems = board_compatibility(shaper)
+    if problems:
+        raise ValueError(f"{args.xml} cannot be uploaded to the board: " + "; ".join(problems))
     with BeltClient(port_from(args)) as belt:
-        crc = belt.upload(shaper)
+        crc = belt.upload(shaper)  # checked again against what the board says in HELLO
     print(f"uploaded and verified: {shaper.n} taps, crc32 {crc:08x}")
     return 0
 
@@ -48,6 +51,11 @@ def cmd_status(args) -> int:
                "shaper_taps": int(st["taps"]), "ts_us": int(st["ts_us"]),
                "frames": int(st["frames"]), "gaps": int(st["gaps"]), "errors": int(st["errors"]),
                "firmware": st["fw"], "protocol": int(st["proto"])}
+        for key in ("dropped", "turns"):  # reported by firmware that keeps the link contract
+            if key in st:
+                doc[key] = int(st[key])
+        if "store" in st:
+            doc["store"] = st["store"]
         print(json.dumps(doc))
         return 0
     for k, v in st.items():
@@ -64,18 +72,33 @@ def cmd_home(args) -> int:
     return 0
 
 
-def cmd_stream(args) -> int:
+def read_angles_csv(path: str):
+    """The angles [deg] of a one-column CSV, every one checked before anything is sent."""
     import numpy as np
 
+    from flyingbelt.device.protocol import check_angles
+
+    try:
+        angles = np.loadtxt(path, delimiter=",", ndmin=1)
+    except (OSError, ValueError) as e:
+        raise ValueError(f"cannot read angles from {path}: {e}") from None
+    if angles.ndim != 1 or angles.size == 0:
+        raise ValueError(f"{path}: expected one column of angles [deg], got shape "
+                         f"{angles.shape}")
+    check_angles(angles, path)
+    return angles
+
+
+def cmd_stream(args) -> int:
     from flyingbelt.device import BeltClient
     from flyingbelt.device.client import angles_for_move
+    from flyingbelt.device.protocol import check_angles
 
     if args.csv:
-        angles = np.loadtxt(args.csv, delimiter=",", ndmin=1)
+        angles = read_angles_csv(args.csv)
     else:
         angles = angles_for_move(args.start, args.to, args.hold)
-    if not np.all(np.isfinite(angles)):
-        raise ValueError("the angles to stream must be finite (found NaN or inf)")
+        check_angles(angles, "--start/--to")
     with BeltClient(port_from(args)) as belt:
         n = belt.stream(angles, paced=not args.unpaced)
         st = belt.status()

@@ -36,6 +36,14 @@ SCHEMA_VERSION = 1
 #: The firmware's FIR length limit [taps] (firmware/core config).
 FIRMWARE_MAX_TAPS = 4096
 SUM_TOL = 1e-6
+#: Bytes a coefficient file may take per tap, and for everything else: a larger file is
+#: refused before it is read (a valid file of 4096 taps is ~70 kB).
+FILE_BYTES_PER_TAP = 40
+FILE_BYTES_OVERHEAD = 65536
+
+
+def max_file_bytes(max_taps: int = FIRMWARE_MAX_TAPS) -> int:
+    return FILE_BYTES_OVERHEAD + FILE_BYTES_PER_TAP * max_taps
 
 
 class CoefficientFileError(ValueError):
@@ -96,8 +104,41 @@ def _float(el, name: str, path) -> float:
     return value
 
 
+def _int(el, name: str, path, default: int | None = None) -> int:
+    text = el.get(name)
+    if text is None:
+        if default is None:
+            raise CoefficientFileError(f"{path}: <{el.tag}> has no attribute {name!r}")
+        return default
+    if not text.strip().isdigit():
+        raise CoefficientFileError(f"{path}: <{el.tag}> {name} = {text!r} is not a whole "
+                                   "number")
+    return int(text)
+
+
+def _modes(modes_el, path) -> ModalSet:
+    modes = []
+    for i, m in enumerate(modes_el):
+        order = _int(m, "order", path, default=1)
+        try:
+            modes.append(Mode(_float(m, "omega_rad_s", path), _float(m, "xi", path),
+                              m.get("name", ""), order=order))
+        except ValueError as e:
+            if isinstance(e, CoefficientFileError):
+                raise
+            raise CoefficientFileError(f"{path}: mode {i + 1}: {e}") from None
+    try:
+        return ModalSet(tuple(modes))
+    except ValueError as e:
+        raise CoefficientFileError(f"{path}: {e}") from None
+
+
 def from_xml(text: str, path: str = "<xml>", max_taps: int = FIRMWARE_MAX_TAPS) -> Shaper:
     """Parse and validate; every problem raises ``CoefficientFileError`` naming it."""
+    if len(text) > max_file_bytes(max_taps):
+        raise CoefficientFileError(
+            f"{path}: {len(text)} characters is more than a coefficient file of at most "
+            f"{max_taps} taps can hold ({max_file_bytes(max_taps)}); refused unparsed")
     try:
         root = SafeET.fromstring(text)
     except DefusedXmlException as e:  # entities, DTDs: the classic XML bombs
@@ -119,19 +160,19 @@ def from_xml(text: str, path: str = "<xml>", max_taps: int = FIRMWARE_MAX_TAPS) 
     ts = _float(sampling, "ts_s", path)
     if ts <= 0:
         raise CoefficientFileError(f"{path}: ts_s must be > 0, got {ts}")
+    n_attr = _int(taps_el, "n", path)
+    if n_attr > max_taps:
+        raise CoefficientFileError(
+            f"{path}: n = {n_attr} taps exceeds the firmware's limit of {max_taps}")
     words = (taps_el.text or "").split()
+    if len(words) != n_attr:
+        raise CoefficientFileError(f"{path}: n = {n_attr} but {len(words)} taps are listed")
     try:
         taps = np.array([float(w) for w in words], dtype=np.float64)
     except ValueError:
         raise CoefficientFileError(f"{path}: taps contain a non-number") from None
-    n_attr = int(_float(taps_el, "n", path))
-    if taps.size != n_attr:
-        raise CoefficientFileError(f"{path}: n = {n_attr} but {taps.size} taps are listed")
     if taps.size == 0:
         raise CoefficientFileError(f"{path}: no taps")
-    if taps.size > max_taps:
-        raise CoefficientFileError(
-            f"{path}: n = {taps.size} taps exceeds the firmware's limit of {max_taps}")
     if not np.all(np.isfinite(taps)):
         raise CoefficientFileError(f"{path}: taps must be finite (found NaN or inf)")
     if np.min(taps) < 0:
@@ -145,22 +186,24 @@ def from_xml(text: str, path: str = "<xml>", max_taps: int = FIRMWARE_MAX_TAPS) 
     if crc_text.lower() != f"{crc:08x}":
         raise CoefficientFileError(f"{path}: CRC-32 mismatch: the file says {crc_text}, the "
                                    f"taps give {crc:08x} (edited or corrupted)")
-    modes = None
-    if modes_el is not None and len(modes_el):
-        modes = ModalSet(tuple(
-            Mode(_float(m, "omega_rad_s", path), _float(m, "xi", path), m.get("name", ""),
-                 order=int(m.get("order", "1"))) for m in modes_el))
+    modes = _modes(modes_el, path) if modes_el is not None and len(modes_el) else None
     kind, s_f, n_min = "file", None, None
     if design is not None:
         kind = design.get("kind", "file")
         s_f = _float(design, "s_f", path) if design.get("s_f") is not None else None
-        n_min = int(design.get("n_min")) if design.get("n_min") is not None else None
+        n_min = _int(design, "n_min", path) if design.get("n_min") is not None else None
     return Shaper(taps, ts, modes, kind, s_f, n_min, meta={"crc32": crc, "path": str(path)})
 
 
 def load_xml(path: str | Path, max_taps: int = FIRMWARE_MAX_TAPS) -> Shaper:
     path = Path(path)
     try:
+        size = path.stat().st_size
+        if size > max_file_bytes(max_taps):
+            raise CoefficientFileError(
+                f"{path}: {size / 1e6:.3g} MB is larger than a coefficient file of at most "
+                f"{max_taps} taps can be ({max_file_bytes(max_taps) / 1e6:.2g} MB); refused "
+                "unread")
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as e:
         raise CoefficientFileError(f"cannot read coefficient file {path}: {e}") from None
