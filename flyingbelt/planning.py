@@ -8,6 +8,15 @@
 * ``stepper``: what the stage does with a reference (maximum speed, acceleration, integer steps)
   — the firmware's follower (``mode="follow"``, the default) or AccelStepper's ``moveTo`` chase
   (``mode="chase"``, the paper's firmware) — with a report of where it could not follow.
+
+The board's own arithmetic, bit for bit (``flyingbelt.device.board_model`` runs them tick by
+tick):
+
+* ``limit_steps``: the firmware's limiter in steps — the target nearest to where the stage is
+  (its whole-step position p), then the range clamp.
+* ``rebase_turns``: the whole turns the firmware subtracts at the end of a tick when |p| ≥ rev
+  and the range is unlimited (so step counts stay within ±2 rev over months of turning).
+* ``follower_next``: one tick of the firmware's follower with its float32 speed.
 """
 
 from __future__ import annotations
@@ -24,6 +33,8 @@ from flyingbelt.model.motion import PiecewiseMotion, ramp, sampled
 from flyingbelt.shaping import Shaper
 
 STEPS_PER_REV = 10_000  # the paper's stage: 10 000 steps per revolution (0.036°)
+#: The limiter's default range [steps]: "unlimited" (re-basing is on only with this range).
+UNLIMITED_STEPS = 1e12
 
 
 def shortest_path(target_rad: float, previous_rad: float,
@@ -39,6 +50,68 @@ def shortest_path(target_rad: float, previous_rad: float,
     if s < lo:
         s += 2 * math.pi * math.ceil((lo - s) / (2 * math.pi))
     return min(max(s, lo), hi)
+
+
+@numba.njit(cache=True)
+def limit_steps(target_deg: float, position_steps: float, min_steps: float = -UNLIMITED_STEPS,
+                max_steps: float = UNLIMITED_STEPS, steps_per_rev: int = STEPS_PER_REV) -> float:
+    """The firmware's limiter (``fb::Limiter::apply``) in its own double arithmetic:
+    s = raw + k·rev with k = floor((p − raw)/rev + 0.5) — the shortest way round from where the
+    stage is — moved by whole turns into [min, max], then clamped [steps]."""
+    rev = float(steps_per_rev)
+    raw = target_deg * rev / 360.0
+    s = raw + math.floor((position_steps - raw) / rev + 0.5) * rev
+    if s > max_steps:
+        s -= rev * math.ceil((s - max_steps) / rev)
+    if s < min_steps:
+        s += rev * math.ceil((min_steps - s) / rev)
+    if s > max_steps:
+        s = max_steps
+    if s < min_steps:
+        s = min_steps
+    return s
+
+
+@numba.njit(cache=True)
+def rebase_turns(position_steps: int, steps_per_rev: int = STEPS_PER_REV,
+                 unlimited: bool = True) -> int:
+    """The whole turns k the firmware re-bases away at the end of a tick: k = trunc(p / rev)
+    when |p| ≥ rev and the range is unlimited, else 0. The board then subtracts k·rev from the
+    stage's position, the limited target, every FIR history sample (float32) and the last shaped
+    output, and adds k to ``turns``."""
+    if not unlimited or -steps_per_rev < position_steps < steps_per_rev:
+        return 0
+    k = abs(position_steps) // steps_per_rev  # toward zero, as C's integer division
+    return k if position_steps > 0 else -k
+
+
+@numba.njit(cache=True)
+def _braking_speed_board(distance, dt, accel):
+    h = 0.5 * accel * dt
+    return -h + math.sqrt(h * h + 2.0 * accel * abs(distance))
+
+
+@numba.njit(cache=True)
+def follower_next(v, target, position, rest, dt32, v_max32, accel32):
+    """One tick of ``fb::Follower::next`` with the firmware's types: ``v``, ``dt32``,
+    ``v_max32``, ``accel32`` are float32, the rest double. Returns (new float32 speed,
+    1 if the tick fell back to the trapezoid else 0)."""
+    dt = np.float64(dt32)
+    accel = np.float64(accel32)
+    v_max = np.float64(v_max32)
+    v64 = np.float64(v)
+    e = target - position
+    v_track = e / dt
+    dv_max = accel * dt
+    can_stop = abs(v_track) <= _braking_speed_board(rest - target, dt, accel) + dv_max
+    if abs(v_track) <= v_max and abs(v_track - v64) <= dv_max * (1 + 1e-6) and can_stop:
+        return np.float32(v_track), 0
+    want = _braking_speed_board(e, dt, accel)
+    want = want if want < v_max else v_max
+    want = want if e >= 0 else -want
+    dv = want - v64
+    dv = dv_max if dv > dv_max else (-dv_max if dv < -dv_max else dv)
+    return np.float32(v64 + dv), 1
 
 
 def constant_velocity(move_rad: float, rate_rad_s: float, t0_s: float = 0.0) -> PiecewiseMotion:

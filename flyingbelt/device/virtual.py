@@ -1,11 +1,13 @@
 """The virtual board: the firmware core built for the host (CMake + g++), on a pty.
 
 ``VirtualBoard()`` builds ``firmware/host`` if needed (or if a source is newer than the
-binary), starts it and reads its port from its first line.
+binary), starts it and reads its port from its first line. ``FLYINGBELT_VIRTUAL_BOARD=PATH``
+runs that prebuilt board instead (another firmware build, without rebuilding this one).
 """
 
 from __future__ import annotations
 
+import os
 import subprocess
 from pathlib import Path
 
@@ -23,6 +25,8 @@ def _sources() -> list[Path]:
 
 def build(force: bool = False) -> Path:
     """Build the host firmware (virtual board, tests, benchmark); returns the board binary."""
+    if os.environ.get("FLYINGBELT_VIRTUAL_BOARD"):
+        return Path(os.environ["FLYINGBELT_VIRTUAL_BOARD"])
     newest = max(p.stat().st_mtime for p in _sources())
     if force or not BINARY.exists() or BINARY.stat().st_mtime < newest:
         for cmd in (["cmake", "-S", str(HOST_DIR), "-B", str(BUILD_DIR)],

@@ -1,0 +1,107 @@
+"""The board in Python (``BoardModel``: limiter from the stage's position, float32 FIR, follower,
+re-basing of whole turns) against the virtual board, to the step, over many net turns; and the
+planning rules it is made of, against their definitions."""
+
+import math
+
+import numpy as np
+import pytest
+
+from flyingbelt.device import BeltClient
+from flyingbelt.device.board_model import BoardModel
+from flyingbelt.device.virtual import VirtualBoard
+from flyingbelt.planning import STEPS_PER_REV, limit_steps, rebase_turns
+from flyingbelt.shaping import default_shaper
+
+REV = STEPS_PER_REV
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_limit_steps_is_the_nearest_equivalent_target_to_the_stage(seed):
+    rng = np.random.default_rng(seed)
+    for _ in range(2000):
+        deg, p = rng.uniform(-36000, 36000), float(rng.integers(-2 * REV, 2 * REV))
+        s = limit_steps(deg, p)
+        raw = deg * REV / 360.0
+        turns = (s - raw) / REV
+        assert abs(turns - round(turns)) < 1e-9  # the same angle
+        assert abs(s - p) <= REV / 2 + 1e-9      # the shortest way round from the stage
+
+
+def test_limit_steps_keeps_the_range_and_goes_the_other_way_round():
+    lo, hi = -0.25 * REV, 0.25 * REV  # ±90°
+    assert limit_steps(-170.0, 0.45 * REV, lo, hi) == hi  # nearest is +190°: out, clamped
+    assert limit_steps(80.0, -0.2 * REV, lo, hi) == pytest.approx(80 / 360 * REV)
+
+
+@pytest.mark.parametrize("p", [0, 1, REV - 1, REV, REV + 1, 3 * REV + 17, -1, -REV, -REV - 5,
+                               -7 * REV + 3, 2**31 - 1, -(2**31)])
+def test_rebase_turns_truncates_toward_zero_and_only_beyond_one_turn(p):
+    k = rebase_turns(p)
+    assert k == int(p / REV) if abs(p) >= REV else k == 0
+    assert abs(p - k * REV) < REV and (p - k * REV) * p >= 0
+    assert rebase_turns(p, REV, False) == 0  # a limited range is never re-based
+
+
+def circling_visitors(n_frames: int, seed: int = 0) -> np.ndarray:
+    """Targets [deg]: people circling the belt (mostly one way round: net turns), stops, and
+    ±180° jumps."""
+    rng = np.random.default_rng(seed)
+    out, a = [], 0.0
+    while len(out) < n_frames:
+        kind = rng.choice(3, p=[0.6, 0.2, 0.2])
+        n = int(rng.integers(100, 1500))
+        if kind == 0:  # walking round at 20-70°/s, mostly counter-clockwise
+            rate = rng.uniform(20, 70) * rng.choice([-1, 1], p=[0.15, 0.85]) * 0.01
+            seg = a + rate * np.arange(1, n + 1) + rng.normal(0, 0.3, n)
+        elif kind == 1:  # standing still, tracking noise
+            seg = a + rng.normal(0, 0.5, n)
+        else:  # someone else, across the room: a jump of about ±180°
+            seg = np.full(n, a + rng.choice([-1, 1]) * rng.uniform(150, 180))
+        out.extend(seg)
+        a = float(seg[-1])
+    return np.asarray(out[:n_frames])
+
+
+def contract_board(belt: BeltClient) -> bool:
+    return belt.board is not None and belt.board.tick_us is not None
+
+
+def test_the_model_agrees_with_the_virtual_board_to_the_step_over_many_turns(tmp_path):
+    n = 40_000  # 400 simulated seconds
+    angles = circling_visitors(n, seed=4)
+    trace = tmp_path / "trace.csv"
+    with VirtualBoard(flash=tmp_path / "f.bin", lockstep=True, trace=trace) as vb, \
+            BeltClient(vb.port) as belt:
+        if not contract_board(belt):
+            pytest.skip("this firmware does not re-base turns yet (no tick_us= in HELLO)")
+        belt.home()
+        assert belt.stream(angles, paced=False, window=32) == n
+        st = belt.status()
+    model = BoardModel(default_shaper())
+    got = model.run(angles)
+    rows = np.genfromtxt(trace, delimiter=",", names=True)[-n:]
+    assert abs(got.turns[-1]) >= 10  # the run really winds up turns
+    assert np.array_equal(rows["turns"], got.turns)
+    assert np.array_equal(rows["target_steps"], got.target)
+    assert np.max(np.abs(rows["shaped_steps"] - got.shaped)) <= 6e-5  # printed with 4 decimals
+    assert np.array_equal(rows["motor_steps"], got.motor)
+    assert (int(st["pos"]), int(st["target"]), int(st["turns"])) == \
+        (model.position, model.target, model.turns)
+    assert int(st["limited"]) == model.limited
+
+
+def test_after_many_turns_the_stage_settles_on_the_target_within_a_step():
+    model = BoardModel(default_shaper())
+    rate = 30.0 * 0.01  # circling at 30°/s for three simulated hours: 900 turns
+    n = 3 * 3600 * 100
+    angles = (rate * np.arange(1, n + 1)) % 360.0 - 180.0  # as a tracker reports them
+    model.run(angles)
+    last = angles[-1]
+    settle = model.run(np.full(1000, last))  # the shaper's 4.7 s, and more
+    assert model.turns >= 895
+    target = settle.target[-1]
+    assert abs(settle.motor[-1] - target) < 1
+    assert abs(model.unwrapped_position - target) < 1
+    # and the target is the visitor's angle
+    assert math.remainder(target * 360 / REV - last, 360.0) == pytest.approx(0, abs=0.04)
