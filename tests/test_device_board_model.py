@@ -44,8 +44,8 @@ def test_rebase_turns_truncates_toward_zero_and_only_beyond_one_turn(p):
 
 
 def circling_visitors(n_frames: int, seed: int = 0) -> np.ndarray:
-    """Targets [deg]: people circling the belt (mostly one way round: net turns), stops, and
-    ±180° jumps."""
+    """Targets [deg]: people circling the belt (mostly one way round: net turns), stops,
+    ±180° jumps, and bursts of glitched frames (which push the follower off its tracking)."""
     rng = np.random.default_rng(seed)
     out, a = [], 0.0
     while len(out) < n_frames:
@@ -58,8 +58,10 @@ def circling_visitors(n_frames: int, seed: int = 0) -> np.ndarray:
             seg = a + rng.normal(0, 0.5, n)
         else:  # someone else, across the room: a jump of about ±180°
             seg = np.full(n, a + rng.choice([-1, 1]) * rng.uniform(150, 180))
-        out.extend(seg)
         a = float(seg[-1])
+        for i in rng.integers(0, n, n // 400):  # bursts of glitched frames from the tracker
+            seg[i:i + 4] += rng.uniform(-45, 45)
+        out.extend(seg)
     return np.asarray(out[:n_frames])
 
 
@@ -105,3 +107,15 @@ def test_after_many_turns_the_stage_settles_on_the_target_within_a_step():
     assert abs(model.unwrapped_position - target) < 1
     # and the target is the visitor's angle
     assert math.remainder(target * 360 / REV - last, 360.0) == pytest.approx(0, abs=0.04)
+
+
+def test_running_in_chunks_is_running_frame_by_frame():
+    # the model carries its state (float64 position, float32 speed, FIR history) across calls
+    # exactly: a soak runs it chunk by chunk, the board frame by frame
+    angles = circling_visitors(3000, seed=7)
+    whole, single = BoardModel(default_shaper()), BoardModel(default_shaper())
+    got = whole.run(angles)
+    motor = [single.run(angles[i:i + 1]).motor[0] for i in range(angles.size)]
+    assert np.array_equal(got.motor, motor)
+    assert np.array_equal(whole._f, single._f) and np.array_equal(whole._i, single._i)
+    assert np.array_equal(whole.ring, single.ring)

@@ -50,7 +50,7 @@ class BoardTrace:
     turns: np.ndarray
 
 
-@numba.njit(cache=True)
+@numba.njit  # not cached: numba's cache would keep a stale copy of the planning rules it calls
 def _run(deg, taps, ring, fstate, istate, out):
     """``fstate`` = [x, v, s, y, since, v_max, accel, idle_deg, idle_delay, min, max, dt],
     ``istate`` = [head, turns, state, limited, rev]. Writes ``out[k] = (s, y, motor, turns)``."""
@@ -78,7 +78,8 @@ def _run(deg, taps, ring, fstate, istate, out):
         yr = yr if y >= 0 else -yr
         sr = math.floor(abs(s) + 0.5)
         sr = sr if s >= 0 else -sr
-        v, lim = follower_next(v, yr, p, sr, dt, v_max, accel)
+        v_new, lim = follower_next(v, yr, p, sr, dt, v_max, accel)
+        v = np.float32(v_new)  # the firmware's follower keeps a float
         limited += lim
         kk = rebase_turns(int(p), rev, unlimited)
         if kk != 0:
