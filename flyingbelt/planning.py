@@ -12,8 +12,9 @@
 The board's own arithmetic, bit for bit (``flyingbelt.device.board_model`` runs them tick by
 tick):
 
-* ``limit_steps``: the firmware's limiter in steps — the target nearest to where the stage is
-  (its whole-step position p), then the range clamp.
+* ``limit_steps``: the firmware's limiter in steps — the target nearest to the previous one,
+  unless that is more than a turn from the stage (its whole-step position p), then the nearest
+  to p; then the range clamp.
 * ``rebase_turns``: the whole turns the firmware subtracts at the end of a tick when |p| ≥ rev
   and the range is unlimited (so step counts stay within ±2 rev over months of turning).
 * ``follower_next``: one tick of the firmware's follower with its float32 speed.
@@ -53,14 +54,19 @@ def shortest_path(target_rad: float, previous_rad: float,
 
 
 @numba.njit(cache=True)
-def limit_steps(target_deg: float, position_steps: float, min_steps: float = -UNLIMITED_STEPS,
-                max_steps: float = UNLIMITED_STEPS, steps_per_rev: int = STEPS_PER_REV) -> float:
+def limit_steps(target_deg: float, previous_steps: float, position_steps: float,
+                min_steps: float = -UNLIMITED_STEPS, max_steps: float = UNLIMITED_STEPS,
+                steps_per_rev: int = STEPS_PER_REV) -> float:
     """The firmware's limiter (``fb::Limiter::apply``) in its own double arithmetic:
-    s = raw + k·rev with k = floor((p − raw)/rev + 0.5) — the shortest way round from where the
-    stage is — moved by whole turns into [min, max], then clamped [steps]."""
+    s = raw + k·rev with k = floor((q − raw)/rev + 0.5), the shortest way round from the previous
+    target q (a circling visitor is followed however far the shaped stage lags); if that is more
+    than a turn from the stage's position p, the same from p (no wind-up); then moved by whole
+    turns into [min, max] and clamped [steps]."""
     rev = float(steps_per_rev)
     raw = target_deg * rev / 360.0
-    s = raw + math.floor((position_steps - raw) / rev + 0.5) * rev
+    s = raw + math.floor((previous_steps - raw) / rev + 0.5) * rev
+    if abs(s - position_steps) > rev:
+        s = raw + math.floor((position_steps - raw) / rev + 0.5) * rev
     if s > max_steps:
         s -= rev * math.ceil((s - max_steps) / rev)
     if s < min_steps:

@@ -17,21 +17,28 @@ REV = STEPS_PER_REV
 
 
 @pytest.mark.parametrize("seed", range(3))
-def test_limit_steps_is_the_nearest_equivalent_target_to_the_stage(seed):
+def test_limit_steps_goes_the_shortest_way_from_the_target_within_a_turn_of_the_stage(seed):
     rng = np.random.default_rng(seed)
     for _ in range(2000):
-        deg, p = rng.uniform(-36000, 36000), float(rng.integers(-2 * REV, 2 * REV))
-        s = limit_steps(deg, p)
+        deg = rng.uniform(-36000, 36000)
+        p = float(rng.integers(-2 * REV, 2 * REV))
+        q = p + rng.uniform(-1.6, 1.6) * REV  # the previous target, up to 1.6 turns away
+        s = limit_steps(deg, q, p)
         raw = deg * REV / 360.0
         turns = (s - raw) / REV
         assert abs(turns - round(turns)) < 1e-9  # the same angle
-        assert abs(s - p) <= REV / 2 + 1e-9      # the shortest way round from the stage
+        nearest_q = raw + round((q - raw) / REV) * REV  # independent: the nearest to q
+        if abs(nearest_q - p) <= REV - 1e-6:
+            assert s == pytest.approx(nearest_q)     # continues the way round from q
+        elif abs(nearest_q - p) > REV + 1e-6:
+            assert abs(s - p) <= REV / 2 + 1e-9      # else the shortest way from the stage
+        assert abs(s - p) <= REV + 1e-9              # never more than a turn from the stage
 
 
 def test_limit_steps_keeps_the_range_and_goes_the_other_way_round():
     lo, hi = -0.25 * REV, 0.25 * REV  # ±90°
-    assert limit_steps(-170.0, 0.45 * REV, lo, hi) == hi  # nearest is +190°: out, clamped
-    assert limit_steps(80.0, -0.2 * REV, lo, hi) == pytest.approx(80 / 360 * REV)
+    assert limit_steps(-170.0, 0.45 * REV, 0.45 * REV, lo, hi) == hi  # nearest +190°: clamped
+    assert limit_steps(80.0, -0.2 * REV, -0.2 * REV, lo, hi) == pytest.approx(80 / 360 * REV)
 
 
 @pytest.mark.parametrize("p", [0, 1, REV - 1, REV, REV + 1, 3 * REV + 17, -1, -REV, -REV - 5,
@@ -51,8 +58,9 @@ def circling_visitors(n_frames: int, seed: int = 0) -> np.ndarray:
     while len(out) < n_frames:
         kind = rng.choice(3, p=[0.6, 0.2, 0.2])
         n = int(rng.integers(100, 1500))
-        if kind == 0:  # walking round at 20-70°/s, mostly counter-clockwise
-            rate = rng.uniform(20, 70) * rng.choice([-1, 1], p=[0.15, 0.85]) * 0.01
+        if kind == 0:  # walking round at 20-70°/s (a child running: 140°/s), mostly one way
+            speed = rng.uniform(20, 70) if rng.random() < 0.8 else rng.uniform(100, 140)
+            rate = speed * rng.choice([-1, 1], p=[0.15, 0.85]) * 0.01
             seg = a + rate * np.arange(1, n + 1) + rng.normal(0, 0.3, n)
         elif kind == 1:  # standing still, tracking noise
             seg = a + rng.normal(0, 0.5, n)

@@ -109,7 +109,7 @@ Outcome Controller::cmd_target(Fields& f, char* out, size_t cap) {
   have_seq_ = true;
   last_seq_ = seq;
   count(frames_);
-  last_limited_ = limiter_.apply(deg, stepper_->position(), units_);  // from where the stage is
+  last_limited_ = limiter_.apply(deg, last_limited_, stepper_->position(), units_);
   since_target_s_ = 0.0f;
   state_ = State::kRun;
   reply_ok(out, cap, "T %lu", (unsigned long)seq);

@@ -62,7 +62,7 @@ void Controller::tick_homing(float dt, float accel) {
     stepper_->run_speed(0.0f);
     homed_ = true;
     turns_ = 0;  // a new zero: the count of turns starts again
-    last_limited_ = limiter_.apply(idle_deg_, 0.0, units_);
+    last_limited_ = limiter_.apply(idle_deg_, 0.0, 0.0, units_);
     fir_.reset(0.0f);
     last_shaped_ = 0.0f;
     state_ = State::kIdle;
@@ -76,7 +76,7 @@ void Controller::tick_motion(float dt, float accel) {
   if (state_ == State::kRun) {
     since_target_s_ += dt;  // idle return: no target for idle_delay_s → the idle pose
     if (since_target_s_ >= idle_delay_s_) {
-      last_limited_ = limiter_.apply(idle_deg_, stepper_->position(), units_);
+      last_limited_ = limiter_.apply(idle_deg_, last_limited_, stepper_->position(), units_);
       state_ = State::kIdle;
     }
   }

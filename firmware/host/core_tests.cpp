@@ -21,13 +21,21 @@ static void test_crc() {
 static void test_limiter() {
   fb::Units u;  // 10000 steps per stage revolution
   fb::Limiter lim;
-  const double at179 = lim.apply(179.0, 0.0, u);
-  const double next = lim.apply(-179.0, at179, u);
+  auto deg = [&](double d) { return u.deg_to_steps(d); };
+  const double at179 = lim.apply(179.0, 0.0, 0.0, u);
+  const double next = lim.apply(-179.0, at179, 0.0, u);
   CHECK(fabs(u.steps_to_deg(next - at179) - 2.0) < 1e-9);   // 2°, not 358° back
-  CHECK(fabs(lim.apply(10.0, u.deg_to_steps(720.0), u) - u.deg_to_steps(730.0)) < 1e-6);
-  lim.min_steps = u.deg_to_steps(-180.0), lim.max_steps = u.deg_to_steps(180.0);
+  CHECK(fabs(lim.apply(10.0, deg(720.0), deg(720.0), u) - deg(730.0)) < 1e-6);
+  // circling: the stage lags 210° behind the last target; the next target continues the way
+  // round from the target (410°), not back towards the stage (50°)
+  CHECK(fabs(lim.apply(50.0, deg(400.0), deg(190.0), u) - deg(410.0)) < 1e-6);
+  // wound up: the way round from the target (510°) is more than a turn from the stage (0°),
+  // so it is taken from the stage
+  CHECK(fabs(lim.apply(150.0, deg(500.0), 0.0, u) - deg(150.0)) < 1e-6);
+  CHECK(fabs(lim.apply(150.0, deg(500.0), deg(151.0), u) - deg(510.0)) < 1e-6);  // 359°: kept
+  lim.min_steps = deg(-180.0), lim.max_steps = deg(180.0);
   // at 170°, the shortest way to −170° crosses 180°: out of range, so it goes the long way
-  CHECK(fabs(u.steps_to_deg(lim.apply(-170.0, u.deg_to_steps(170.0), u)) + 170.0) < 1e-9);
+  CHECK(fabs(u.steps_to_deg(lim.apply(-170.0, deg(170.0), deg(170.0), u)) + 170.0) < 1e-9);
 }
 
 static std::vector<uint32_t> read_hex_block(FILE* f, const char* name) {

@@ -1,5 +1,5 @@
-// Months of turning: the limiter takes the shortest way from where the stage is, and whole turns
-// are re-based away, so step counts stay bounded and the float32 FIR keeps its precision however
+// Months of turning: the limiter takes the shortest way round (from the last target, within a turn
+// of the stage), and whole turns are re-based away, so step counts stay bounded and the float32 FIR keeps its precision however
 // many turns accumulate. Run: fb_turns_tests
 #include <math.h>
 #include <stdint.h>
@@ -96,8 +96,8 @@ static void test_seven_thousand_turns() {
   CHECK(fabs(atof(b.status().field("pos").c_str())) < kRev);
 }
 
-// Random targets anywhere in ±180° at 100 Hz: each limited target is within half a turn of the
-// stage, and the stage does not wind up (the old rule, from the previous target, walked 16 turns).
+// Random targets anywhere in ±180° at 100 Hz: each limited target is within a turn of the stage,
+// and the stage does not wind up (the way round from the previous target alone walked 16 turns).
 static void test_random_targets_do_not_wind_up() {
   TestFlash flash;
   Board b(&flash);
@@ -109,15 +109,39 @@ static void test_random_targets_do_not_wind_up() {
     const double deg = -180.0 + 360.0 * double(rand()) / RAND_MAX;
     const double p = b.stepper.position();
     s.frame(deg);
-    // the limiter chose the step target nearest to where the stage was when the frame came
+    // the limiter never chose a step target more than a turn from where the stage was
     worst_gap = fmax(worst_gap, fabs(double(b.ctl->target_steps()) - p));
   }
   const double net = s.abs_pos() / kRev;
   printf("random targets: net %.3f turns, worst |target - stage| %.0f steps\n", net, worst_gap);
   CHECK(s.ok);
-  CHECK(worst_gap <= kRev / 2 + 1);
-  CHECK(fabs(net) < 0.5);
+  CHECK(worst_gap <= kRev + 1);
+  CHECK(fabs(net) < 1.0);
   CHECK(s.max_abs < 2 * kRev);
+}
+
+// A visitor circling the belt at 120°/s: the shaper (mean delay 2.34 s) lets the stage lag ~280°
+// behind the target, more than half a turn. The stage still follows, never turning back, and
+// ends on the visitor after 20 turns (the way round from the stage alone turns back above 77°/s).
+static void test_fast_circling_is_followed() {
+  TestFlash flash;
+  Board b(&flash);
+  CHECK(b.home());
+  CHECK(is_ok(b.send("IDLE 0 86400"), "IDLE"));
+  Streamer s(b);
+  double angle = 0.0, prev = s.abs_pos(), worst_back = 0.0;
+  for (int k = 0; k < 6000; ++k) {  // 60 s at 1.2° per 10 ms
+    angle += 1.2;
+    s.frame(wrap180(angle));
+    worst_back = fmin(worst_back, s.abs_pos() - prev);
+    prev = s.abs_pos();
+  }
+  for (int k = 0; k < 1000; ++k) s.frame(wrap180(angle));  // the visitor stops
+  printf("circling at 120 deg/s: %.4f turns (20 asked), worst step back %.0f steps\n",
+         s.abs_pos() / kRev, worst_back);
+  CHECK(s.ok);
+  CHECK(worst_back >= 0.0);
+  CHECK(fabs(s.abs_pos() - 20.0 * kRev) < 1.0);
 }
 
 // Re-basing is invisible to the motion: the absolute position moves continuously across it, and
@@ -195,6 +219,7 @@ int main() {
   test_fir_shift();
   test_rebase_is_continuous_and_only_unlimited();
   test_random_targets_do_not_wind_up();
+  test_fast_circling_is_followed();
   test_seven_thousand_turns();
   return test_summary();
 }

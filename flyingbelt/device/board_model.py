@@ -1,7 +1,7 @@
-"""``BoardModel``: the board in Python, tick for tick and bit for bit — the limiter from the
-stage's whole-step position, the float32 FIR, the follower with its float32 speed, the
-simulated stage and the re-basing of whole turns — so that a long run on the virtual board can
-be checked step for step.
+"""``BoardModel``: the board in Python, tick for tick and bit for bit — the limiter (the way
+round from the last target, within a turn of the stage's whole-step position), the float32 FIR,
+the follower with its float32 speed, the simulated stage and the re-basing of whole turns — so
+that a long run on the virtual board can be checked step for step.
 
 It models the board *after homing* (the stage at 0, at rest, the FIR's history 0) driven in
 lockstep: each target frame is handled, then one 10 ms tick runs. Within a tick the sketch
@@ -61,8 +61,8 @@ def _run(deg, taps, ring, fstate, istate, out):
     head, turns, state, limited, rev = istate[0], istate[1], istate[2], istate[3], istate[4]
     unlimited = lo == -UNLIMITED_STEPS and hi == UNLIMITED_STEPS
     for k in range(deg.size):
-        # the frame: from where the stage is
-        s = limit_steps(deg[k], math.floor(x + 0.5), lo, hi, rev)
+        # the frame: the way round from the last target, within a turn of the stage
+        s = limit_steps(deg[k], s, math.floor(x + 0.5), lo, hi, rev)
         since = np.float32(0.0)
         state = RUN
         # the tick: the stage moves at the last speed, then the core decides the next one
@@ -71,7 +71,7 @@ def _run(deg, taps, ring, fstate, istate, out):
         if state == RUN:
             since = np.float32(since + dt)
             if since >= idle_delay:
-                s = limit_steps(idle_deg, p, lo, hi, rev)
+                s = limit_steps(idle_deg, s, p, lo, hi, rev)
                 state = IDLE
         y, head = _fir_step(taps, ring, head, np.float32(s))
         yr = math.floor(abs(np.float64(y)) + 0.5)
@@ -110,7 +110,7 @@ class BoardModel:
         per_deg = self.rev / 360.0
         self.taps = np.ascontiguousarray(shaper.taps, dtype=np.float32)
         self.ring = np.zeros(self.taps.size, dtype=np.float32)
-        s0 = limit_steps(idle_deg, 0.0, -UNLIMITED_STEPS, UNLIMITED_STEPS, self.rev)
+        s0 = limit_steps(idle_deg, 0.0, 0.0, -UNLIMITED_STEPS, UNLIMITED_STEPS, self.rev)
         # the firmware converts its float limits to steps in double, then to float
         self._f = np.array([0.0, 0.0, s0, 0.0, 0.0,
                             np.float32(np.float32(v_max_deg_s) * per_deg),
