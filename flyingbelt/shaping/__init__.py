@@ -38,7 +38,7 @@ def design_time_optimal(modes: ModalSet, ts_s: float, max_taps: int = MAX_DESIGN
                         ) -> Shaper:
     """The shortest nonnegative shaper meeting every mode's conditions (the LP)."""
     check_separation(modes)
-    n_min, taps, _ = time_optimal(modes, ts_s, max_taps)
+    n_min, taps = time_optimal(modes, ts_s, max_taps)
     return Shaper(taps, ts_s, modes, "time_optimal", 0.0, n_min)
 
 
@@ -104,7 +104,7 @@ def design(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
     if use_bands:
         return design_over_bands(modes, ts_s, s_f, max_taps=max_taps)
     check_separation(modes)
-    n_min, to_taps, _ = time_optimal(modes, ts_s, max_taps)
+    n_min, to_taps = time_optimal(modes, ts_s, max_taps)
     n = smoothed_length(n_min, s_f)
     if n > max_taps:
         raise InfeasibleShaperError(f"n = {n} taps exceeds the limit max_taps = {max_taps}")

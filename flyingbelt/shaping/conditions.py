@@ -50,14 +50,17 @@ def equality_system(modes: ModalSet, n: int, ts_s: float, rank_tol: float = 1e-1
     """A_eq h = b_eq for an n-tap shaper: every mode's rows (independent ones only, each scaled
     to unit norm) and unity DC gain Σh = 1 as the last row."""
     t = np.arange(n) * ts_s
-    rows = np.vstack([mode_rows(m, t) for m in modes])
-    norms = np.linalg.norm(rows, axis=1)
-    rows = rows[norms > 0] / norms[norms > 0, None]
+    rows = np.concatenate([mode_rows(m, t) for m in modes])
+    norms = np.sqrt(np.add.reduce(rows * rows, axis=1))  # np.linalg.norm's own formula
+    nonzero = norms > 0
+    rows = (rows if nonzero.all() else rows[nonzero]) / norms[nonzero, None]
     # rank-revealing QR on the rows: keep a maximal independent subset
-    _, R, piv = sla.qr(rows.T, mode="economic", pivoting=True)
+    R, piv = sla.qr(rows.T, mode="r", pivoting=True, check_finite=False)
     d = np.abs(np.diag(R))
     keep = np.sort(piv[: int(np.sum(d > rank_tol * d[0]))])
-    A = np.vstack([rows[keep], np.ones(n) / np.sqrt(n)])
+    A = np.empty((keep.size + 1, n))
+    A[:-1] = rows[keep]
+    A[-1] = 1.0 / np.sqrt(n)
     b = np.zeros(A.shape[0])
     b[-1] = 1.0 / np.sqrt(n)
     return A, b

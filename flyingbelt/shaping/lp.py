@@ -1,0 +1,266 @@
+"""The shortest nonnegative shaper on a Ts grid: n_min by a coarse-to-fine LP (paper §V, step 1).
+
+One HiGHS model over N ≥ n_min columns, min Σ i·h_i (the earliest mass) s.t. A h = b, h ≥ 0,
+where a column is switched off by its upper bound 0. The solve starts on a coarse subgrid
+(every k-th tap, k a power of 2) and halves k: each level's vertex is feasible on the next, so
+HiGHS restarts from it (a warm start, a few pivots). Columns past a level's last nonzero are
+switched off: that length is feasible, and only shorter ones are of interest. At k = 1 the
+vertex's last nonzero gives a candidate length L; L − 1 is then solved and found infeasible
+(the proof), or feasible with a shorter vertex, and so on. The earliest-mass vertex almost
+always ends at n_min, so a design costs a handful of warm-started solves.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+
+import highspy
+import numpy as np
+
+FEASIBILITY_TOL = 1e-9  # on the unit-norm constraint rows
+#: The coarsest subgrid has at least this many columns (fewer would rarely be feasible).
+COARSE_COLUMNS = 64
+
+
+@contextlib.contextmanager
+def quiet_stdout():
+    """HiGHS prints its banner from C on the first ``Highs()`` of a process, whatever the
+    options; it would corrupt ``--json`` output, so fd 1 is muted around the construction."""
+    import sys
+
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 1)
+            yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
+_BANNER_SHOWN = False
+
+
+def new_highs() -> highspy.Highs:
+    """A silent HiGHS instance (its options as the shaper design needs them)."""
+    global _BANNER_SHOWN
+    if _BANNER_SHOWN:
+        h = highspy.Highs()
+    else:
+        with quiet_stdout():
+            h = highspy.Highs()
+        _BANNER_SHOWN = True
+    for k, v in (("output_flag", False), ("primal_feasibility_tolerance", 1e-10),
+                 ("dual_feasibility_tolerance", 1e-10), ("threads", 1), ("presolve", "off")):
+        h.setOptionValue(k, v)
+    return h
+
+
+class ColumnLP:
+    """min cᵀh s.t. A h = b, h ≥ 0 on one HiGHS model; ``free(mask)`` switches columns on/off."""
+
+    def __init__(self, A: np.ndarray, b: np.ndarray, cost: np.ndarray | None = None) -> None:
+        m, n = A.shape
+        self.A, self.b, self.n_cols = A, b, n
+        self.h = new_highs()
+        c = np.zeros(n) if cost is None else np.asarray(cost, float)
+        self.on = np.ones(n, bool)
+        self.h.passModel(n, m, m * n, int(highspy.MatrixFormat.kColwise),
+                         int(highspy.ObjSense.kMinimize), 0.0, c, np.zeros(n),
+                         np.full(n, highspy.kHighsInf), b, b,
+                         np.arange(0, m * n + 1, m, dtype=np.int32),
+                         np.tile(np.arange(m, dtype=np.int32), n),
+                         np.ascontiguousarray(A.T).ravel(), np.zeros(n, np.int32))
+
+    def free(self, on: np.ndarray) -> None:
+        """Columns where ``on`` is True may be > 0, the others are fixed to 0."""
+        changed = np.flatnonzero(on != self.on).astype(np.int32)
+        if changed.size:
+            upper = np.where(on[changed], highspy.kHighsInf, 0.0)
+            self.h.changeColsBounds(changed.size, changed, np.zeros(changed.size), upper)
+            self.on = on.copy()
+
+    def run(self) -> np.ndarray | None:
+        """The polished vertex (all n_cols entries), or None if infeasible."""
+        self.h.run()
+        if self.h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+            return None
+        h = np.asarray(self.h.getSolution().col_value)
+        n = int(np.flatnonzero(self.on)[-1]) + 1 if self.on.any() else 0
+        out = polish(self.A[:, :n], self.b, h[:n])
+        if out is None:
+            return None
+        return np.concatenate([out, np.zeros(self.n_cols - n)])
+
+
+def polish(A: np.ndarray, b: np.ndarray, h: np.ndarray) -> np.ndarray | None:
+    """Re-solve the equalities exactly on the solver's support; None if that breaks h ≥ 0 or
+    the residual stays above tolerance (a solver-tolerance 'feasible' that is not)."""
+    support = np.flatnonzero(h > 1e-12 * max(1.0, np.max(h)))
+    if support.size == 0:
+        return None
+    sol, *_ = np.linalg.lstsq(A[:, support], b, rcond=None)
+    out = np.zeros_like(h)
+    out[support] = sol
+    if np.min(out) < -1e-12 or np.max(np.abs(A @ out - b)) > FEASIBILITY_TOL:
+        out = np.maximum(h, 0.0)  # keep the solver's point if the re-solve is worse
+        if np.max(np.abs(A @ out - b)) > 1e2 * FEASIBILITY_TOL:
+            return None
+    return np.maximum(out, 0.0)
+
+
+def length_of(h: np.ndarray) -> int:
+    """1 + the index of the last nonzero tap."""
+    return int(np.flatnonzero(h > 0)[-1]) + 1
+
+
+class WorkingSetLP:
+    """min cᵀh s.t. A h = b, h ≥ 0 over the columns j < ``end``, by column generation on one
+    HiGHS model that holds only a working set of columns (a coarse subgrid at first).
+
+    A vertex of the working set is optimal for all columns when no reduced cost
+    c_j − A_jᵀy is negative (y: the row duals); otherwise the most negative columns join and
+    HiGHS goes on from its basis. Infeasibility of the working set holds for all columns when
+    HiGHS's Farkas ray y (Aᵀy ≤ 0 on the set, bᵀy > 0) keeps max_j A_jᵀy < bᵀy over all of them:
+    with Σh = 1 (the DC row), bᵀy = Σ_j (A_jᵀy) h_j ≤ max_j A_jᵀy for any h ≥ 0.
+    """
+
+    def __init__(self, A: np.ndarray, b: np.ndarray, cost: np.ndarray, cols: np.ndarray) -> None:
+        self.A, self.b, self.c = A, b, np.asarray(cost, float)
+        m = A.shape[0]
+        self.cols = np.asarray(cols, np.int64)
+        self.in_model = np.zeros(A.shape[1], bool)
+        self.in_model[self.cols] = True
+        self.on = np.ones(self.cols.size, bool)
+        self.h = new_highs()
+        n = self.cols.size
+        self.h.passModel(n, m, m * n, int(highspy.MatrixFormat.kColwise),
+                         int(highspy.ObjSense.kMinimize), 0.0, self.c[self.cols], np.zeros(n),
+                         np.full(n, highspy.kHighsInf), b, b,
+                         np.arange(0, m * n + 1, m, dtype=np.int32),
+                         np.tile(np.arange(m, dtype=np.int32), n),
+                         np.ascontiguousarray(A[:, self.cols].T).ravel(), np.zeros(n, np.int32))
+        self.end = A.shape[1]
+        self.radius = 0  # > 0: entering columns bring their support's neighbourhood along
+
+    def add(self, js: np.ndarray) -> None:
+        """Columns ``js`` (not yet in the model) join the working set."""
+        m, k = self.A.shape[0], js.size
+        self.h.addCols(k, self.c[js], np.zeros(k), np.full(k, highspy.kHighsInf), m * k,
+                       np.arange(0, m * k, m, dtype=np.int32),
+                       np.tile(np.arange(m, dtype=np.int32), k),
+                       np.ascontiguousarray(self.A[:, js].T).ravel())
+        self.cols = np.concatenate([self.cols, js])
+        self.on = np.concatenate([self.on, np.ones(k, bool)])
+        self.in_model[js] = True
+
+    def _near_support(self, end: int) -> np.ndarray:
+        """The columns within ``radius`` taps of the vertex's support (a coarse vertex's fine
+        neighbourhood, where the fine optimum lies), not yet in the model; halves the radius."""
+        x = np.asarray(self.h.getSolution().col_value)
+        support = self.cols[x > 0]
+        near = (support[:, None] + np.arange(-self.radius, self.radius + 1)).ravel()
+        near = np.unique(near[(near >= 0) & (near < end)])
+        self.radius //= 2
+        return near[~self.in_model[near]]
+
+    def _set_end(self, end: int) -> None:
+        on = self.cols < end
+        changed = np.flatnonzero(on != self.on).astype(np.int32)
+        if changed.size:
+            upper = np.where(on[changed], highspy.kHighsInf, 0.0)
+            self.h.changeColsBounds(changed.size, changed, np.zeros(changed.size), upper)
+            self.on = on
+        self.end = end
+
+    def solve(self, end: int, max_rounds: int = 200) -> tuple[bool, np.ndarray | None]:
+        """(decided, taps of length ``end`` or None if infeasible); decided is False when
+        HiGHS reported neither optimal nor infeasible (the caller then uses the full LP)."""
+        self._set_end(end)
+        A, b = self.A[:, :end], self.b
+        for _ in range(max_rounds):
+            self.h.run()
+            status = self.h.getModelStatus()
+            if status == highspy.HighsModelStatus.kOptimal:
+                y = np.asarray(self.h.getSolution().row_dual)
+                score = A.T @ y - self.c[:end]  # > 0: a column that lowers the cost
+                tol = 1e-10
+            elif status == highspy.HighsModelStatus.kInfeasible:
+                _, has_ray, ray = self.h.getDualRay()
+                if not has_ray:
+                    return False, None
+                y = np.asarray(ray)
+                if b @ y < 0:
+                    y = -y
+                score = A.T @ y - b @ y  # ≥ 0: a column the certificate does not exclude
+                tol = -1e-9 * abs(b @ y)
+            else:
+                return False, None
+            score[self.in_model[:end]] = -np.inf
+            enter = np.flatnonzero(score > tol)
+            if enter.size == 0:
+                if status != highspy.HighsModelStatus.kOptimal:
+                    return True, None
+                x = np.zeros(end)
+                x[self.cols[self.on]] = np.asarray(self.h.getSolution().col_value)[self.on]
+                return True, polish(A, b, x)
+            if enter.size > 2 * A.shape[0]:
+                enter = enter[np.argpartition(-score[enter], 2 * A.shape[0])[:2 * A.shape[0]]]
+            if self.radius > 0 and status == highspy.HighsModelStatus.kOptimal:
+                enter = np.union1d(enter, self._near_support(end))
+            self.add(np.sort(enter))
+        return False, None
+
+
+def shortest(A: np.ndarray, b: np.ndarray) -> tuple[int, np.ndarray] | None:
+    """(n_min, its earliest-mass taps) over A's columns, or None if even all are infeasible.
+
+    The earliest-mass vertex over all N columns (column generation from every k-th tap)
+    ends at a candidate length L; L − 1 is then solved and found infeasible (the proof), or
+    feasible with a shorter vertex, and so on. Falls back to ``coarse_to_fine`` on the full
+    model if HiGHS leaves a working set undecided."""
+    n_cols = A.shape[1]
+    cost = np.arange(n_cols) / n_cols
+    k = max(1, n_cols // COARSE_COLUMNS)
+    lp = WorkingSetLP(A, b, cost, np.arange(0, n_cols, k))
+    lp.radius = k - 1
+    decided, best = lp.solve(n_cols)
+    if not decided:
+        return coarse_to_fine(ColumnLP(A, b, cost))
+    if best is None:
+        return None
+    end = length_of(best)
+    while end > 1:  # prove that one tap fewer is infeasible
+        decided, h = lp.solve(end - 1)
+        if not decided:
+            return coarse_to_fine(ColumnLP(A, b, cost))
+        if h is None:
+            break
+        best, end = h, length_of(h)
+    return end, best[:end]
+
+
+def coarse_to_fine(lp: ColumnLP) -> tuple[int, np.ndarray] | None:
+    """(n_min, its earliest-mass taps) on ``lp``'s columns, or None if even all of them are
+    infeasible."""
+    idx = np.arange(lp.n_cols)
+    k = 1 << max(0, int(math.log2(max(1, lp.n_cols // COARSE_COLUMNS))))
+    end, best = lp.n_cols, None
+    while k >= 1:  # coarse to fine: every k-th tap, then every k/2-th, ...
+        lp.free((idx < end) & (idx % k == 0))
+        h = lp.run()
+        if h is not None:
+            best, end = h, length_of(h)
+        k //= 2
+    if best is None:
+        return None
+    while end > 1:  # prove that one tap fewer is infeasible
+        lp.free(idx < end - 1)
+        h = lp.run()
+        if h is None:
+            break
+        best, end = h, length_of(h)
+    return end, best[:end]
