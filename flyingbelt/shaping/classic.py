@@ -1,13 +1,28 @@
-"""Classic shapers as data (after Klipper's ``shaper_defs.py``): one function and one table row
-each. A function takes the frequency [Hz] and damping ratio and returns (amplitudes, times [s]).
+"""Classic shapers as data: one function and one table row each. A function takes the frequency
+[Hz] and damping ratio and returns (amplitudes, times [s]).
+
+ZV, MZV and ZVD are Klipper's definitions (``klippy/extras/shaper_defs.py`` of Klipper3d/klipper,
+as at commit 0d1445a7; unchanged since the file appeared in 2020) and agree with them to 1e-15;
+ZVDD is the next in the ZV/ZVD family (binomial amplitudes in K).
+
+The EI family (EI, 2- and 3-hump EI, V_tol = 5 %) is Singhose's: at ζ = 0 the closed forms
+below (as in Klipper's shaper_defs.py of 2020–21, which scales them by powers of
+K = e^{−ζπ/√(1−ζ²)} for ζ > 0 — exact only at the design frequency: at ζ = 0.1 the humps
+reach about 3.3 % instead of 5 % and the zeros rise to 0.7–2.6 %). Here, for ζ > 0 the EI
+conditions are solved exactly (``flyingbelt.shaping.ei_exact``): the humps reach V_tol
+exactly and the zeros are exactly 0. (Klipper's current shaper_defs.py fits Singhose's damped
+solutions with polynomials in ζ instead.)
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 
 import numpy as np
+
+from flyingbelt.shaping import ei_exact
 
 V_TOL = 0.05  # the EI shapers' tolerated residual vibration (5 %)
 
@@ -41,13 +56,15 @@ def mzv(f_hz: float, xi: float):
     return [a1, (math.sqrt(2.0) - 1.0) * k, a1 * k * k], [0.0, 0.375 * td, 0.75 * td]
 
 
-def ei(f_hz: float, xi: float):
+def ei_scaled(f_hz: float, xi: float):
+    """Undamped EI, scaled by powers of K for ζ > 0 (exact only at ζ = 0)."""
     k, td = _k(xi), _td(f_hz, xi)
     a1 = 0.25 * (1.0 + V_TOL)
     return [a1, 0.5 * (1.0 - V_TOL) * k, a1 * k * k], [0.0, 0.5 * td, td]
 
 
-def ei2(f_hz: float, xi: float):
+def ei2_scaled(f_hz: float, xi: float):
+    """Undamped two-hump EI, scaled by powers of K for ζ > 0 (exact only at ζ = 0)."""
     k, td = _k(xi), _td(f_hz, xi)
     v2 = V_TOL**2
     x = (v2 * (math.sqrt(1.0 - v2) + 1.0)) ** (1.0 / 3.0)
@@ -56,13 +73,42 @@ def ei2(f_hz: float, xi: float):
     return [a1, a2, a2 * k, a1 * k**3], [0.0, 0.5 * td, td, 1.5 * td]
 
 
-def ei3(f_hz: float, xi: float):
+def ei3_scaled(f_hz: float, xi: float):
+    """Undamped three-hump EI, scaled by powers of K for ζ > 0 (exact only at ζ = 0)."""
     k, td = _k(xi), _td(f_hz, xi)
     k2 = k * k
     a1 = 0.0625 * (1.0 + 3.0 * V_TOL + 2.0 * math.sqrt(2.0 * (V_TOL + 1.0) * V_TOL))
     a2 = 0.25 * (1.0 - V_TOL) * k
     a3 = (0.5 * (1.0 + V_TOL) - 2.0 * a1) * k2
     return [a1, a2, a3, a2 * k2, a1 * k2 * k2], [0.0, 0.5 * td, td, 1.5 * td, 2.0 * td]
+
+
+def _exact(scaled: Callable, humps: int) -> Callable:
+    """The exact EI shaper of ``humps`` humps: the closed form at ζ = 0, solved for ζ > 0."""
+    @functools.cache
+    def unit(xi: float) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """(amplitudes, times in damped periods): the solution does not depend on ω."""
+        a, tau, _ = ei_exact.solve(humps, xi, V_TOL, lambda z: _in_periods(scaled(1.0, z), z))
+        return tuple(a), tuple(tau)
+
+    def shaper(f_hz: float, xi: float):
+        if xi == 0:
+            return scaled(f_hz, 0.0)
+        a, tau = unit(float(xi))
+        return list(a), [x * _td(f_hz, xi) for x in tau]
+    shaper.__doc__ = f"{humps}-hump EI, exact for any damping ratio."
+    return shaper
+
+
+def _in_periods(shaper: tuple[list[float], list[float]], xi: float):
+    """(amplitudes, times in damped periods) of a shaper designed at 1 Hz."""
+    a, t = shaper
+    return a, [x / _td(1.0, xi) for x in t]
+
+
+ei = _exact(ei_scaled, 1)
+ei2 = _exact(ei2_scaled, 2)
+ei3 = _exact(ei3_scaled, 3)
 
 
 #: name → (function, description); adding a shaper = one function + one row

@@ -81,8 +81,13 @@ def sensitivity(taps: np.ndarray, ts_s: float, omega, xi) -> np.ndarray:
 
 
 def sensitivity_impulses(amplitudes, times_s, omega, xi=0.0) -> np.ndarray:
-    """V(ω, ξ) of a continuous shaper: impulses ``amplitudes`` at ``times_s`` [s]."""
+    """V(ω, ξ) of a continuous shaper: impulses ``amplitudes`` at ``times_s`` [s], relative to
+    an unshaped step of the same size (so the amplitudes need not sum to 1)."""
     a, t = np.asarray(amplitudes, float), np.asarray(times_s, float)
+    total = a.sum()
+    if not total > 0:
+        raise ValueError(f"the amplitudes must have a positive sum, got {total!r}")
+    a = a / total
     omega = np.atleast_1d(np.asarray(omega, float))
     xi = np.broadcast_to(np.asarray(xi, float), omega.shape)
     sig = xi * omega + 1j * omega * np.sqrt(1 - xi**2)
