@@ -6,6 +6,12 @@ import json
 import sys
 
 ORDERS = {"zv": 0, "zvd": 1, "zvdd": 2}
+#: ``--classic`` names → the classic shapers' names in ``flyingbelt.shaping.classic``
+CLASSIC = {"zv": "zv", "mzv": "mzv", "zvd": "zvd", "zvdd": "zvdd", "ei": "ei",
+           "2hei": "2hump_ei", "3hei": "3hump_ei"}
+#: options that choose an optimised design, meaningless with ``--classic``
+OPTIMISED_ONLY = (("order", "--order"), ("time_optimal", "--time-optimal"), ("bands", "--bands"),
+                  ("max_turn", "--max-turn"))
 
 
 def _design_modes(args):
@@ -36,6 +42,28 @@ def _swing_named(modes):
                      *list(modes)[1:]))
 
 
+def _classic(args, sf_given: bool):
+    """The named classic shaper at the one mode, digitized onto the Ts grid (each impulse split
+    between its two neighbouring taps, keeping the sum and the delay)."""
+    from flyingbelt.shaping import Shaper, classic_shaper
+    from flyingbelt.shaping.synthesis import check_design_inputs
+
+    for attr, flag in OPTIMISED_ONLY:
+        if getattr(args, attr) not in (None, False):
+            raise ValueError(f"--classic {args.classic} cannot be combined with {flag}")
+    if sf_given:
+        raise ValueError(f"--classic {args.classic} cannot be combined with --sf "
+                         "(a classic shaper has no smoothing factor)")
+    modes = _design_modes(args)
+    if len(modes) != 1:
+        raise ValueError(f"--classic {args.classic} shapes one mode; got {len(modes)} "
+                         "(give one --omega and one --xi)")
+    m = modes[0]
+    check_design_inputs(modes, args.ts)
+    shaper = classic_shaper(CLASSIC[args.classic], m.omega, m.xi, args.ts)
+    return Shaper(shaper.taps, args.ts, modes, shaper.kind)
+
+
 def cmd_design(args) -> int:
     from flyingbelt.shaping import design, design_time_optimal
     from flyingbelt.shaping.coeffs import save_xml
@@ -43,18 +71,26 @@ def cmd_design(args) -> int:
     from flyingbelt.units import DEG
 
     worst = None
-    modes = _design_modes(args)
-    if args.max_turn is not None:
-        shaper = design_for_turns(_swing_named(modes), args.ts, args.sf,
+    sf = 0.15 if args.sf is None else args.sf
+    if args.classic:
+        shaper = _classic(args, args.sf is not None)
+        modes = shaper.modes
+    elif args.max_turn is not None:
+        modes = _design_modes(args)
+        shaper = design_for_turns(_swing_named(modes), args.ts, sf,
                                   args.max_turn * DEG, time_optimal=args.time_optimal)
         modes = shaper.modes  # the turn nodes are conditions of the shaper too
         worst = worst_turn_residual(shaper, swing_omegas(modes), args.max_turn * DEG)
     elif args.time_optimal:
+        modes = _design_modes(args)
         shaper = design_time_optimal(modes, args.ts)
     else:
-        shaper = design(modes, args.ts, args.sf, use_bands=args.bands)
+        modes = _design_modes(args)
+        shaper = design(modes, args.ts, sf, use_bands=args.bands)
     if args.output:
         save_xml(shaper, args.output)
+        # TODO(lead): print the board-compatibility warnings for this shaper here (Ts against
+        # the board's tick, n against its maxtaps), once the link's check is merged.
     residual = shaper.residual_at_modes()
     if args.json:
         print(json.dumps({"n_min": shaper.n_min, "n": shaper.n, "ts_s": shaper.ts_s,
@@ -63,10 +99,15 @@ def cmd_design(args) -> int:
                           "residual": dict(zip([m.name for m in modes], residual, strict=True)),
                           "turn_residual": worst, "taps": shaper.taps.tolist()}))
         return 0
-    print(f"{shaper.kind} shaper, Ts = {1e3 * shaper.ts_s:g} ms, s_f = {shaper.s_f}")
-    print(f"  n_min = {shaper.n_min} taps ({(shaper.n_min - 1) * shaper.ts_s:.2f} s), "
-          f"n = {shaper.n} taps, duration {shaper.duration_s:.2f} s, "
-          f"||h||^2 = {shaper.h2_norm_sq:.6g}")
+    if shaper.n_min is None:  # a classic shaper
+        print(f"{shaper.kind} shaper (classic, digitized), Ts = {1e3 * shaper.ts_s:g} ms")
+        print(f"  n = {shaper.n} taps, duration {shaper.duration_s:.2f} s, "
+              f"||h||^2 = {shaper.h2_norm_sq:.6g}")
+    else:
+        print(f"{shaper.kind} shaper, Ts = {1e3 * shaper.ts_s:g} ms, s_f = {shaper.s_f}")
+        print(f"  n_min = {shaper.n_min} taps ({(shaper.n_min - 1) * shaper.ts_s:.2f} s), "
+              f"n = {shaper.n} taps, duration {shaper.duration_s:.2f} s, "
+              f"||h||^2 = {shaper.h2_norm_sq:.6g}")
     for m, v in zip(modes, residual, strict=True):
         lo, hi = shaper.band(m.omega, m.xi)
         print(f"  {m.name:<10} omega {m.omega:.4f} rad/s, xi {m.xi:.4f}: residual {v:.2e}, "
@@ -102,13 +143,17 @@ def register(sub) -> None:
     p.add_argument("--modes", metavar="FILE", help="a modes file (from `flyingbelt identify`)")
     p.add_argument("--order", choices=list(ORDERS), help="robustness order (default zvd)")
     p.add_argument("--ts", type=float, default=0.01, help="sampling period [s] (default 0.01)")
-    p.add_argument("--sf", type=float, default=0.15, help="smoothing factor in [0, 1]")
+    p.add_argument("--sf", type=float, help="smoothing factor in [0, 1] (default 0.15)")
     p.add_argument("--time-optimal", action="store_true", help="the LP shaper, no smoothing")
     p.add_argument("--bands", action="store_true",
                    help="robust over each mode's uncertainty band (from a modes file)")
     p.add_argument("--max-turn", type=float, metavar="DEG",
                    help="turn-robust: add turn nodes so that moves up to DEG leave (almost) no "
                         "swing (the lowest mode is the swing unless one is named swing)")
+    p.add_argument("--classic", choices=list(CLASSIC),
+                   help="a classic shaper for one mode (--omega, --xi) instead of the optimised "
+                        "design, digitized onto the Ts grid (ei, 2hei, 3hei: extra-insensitive, "
+                        "5 %% tolerance, exact for any damping)")
     p.add_argument("-o", "--output", metavar="XML", help="write the coefficient file")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.set_defaults(func=cmd_design)
