@@ -1,7 +1,10 @@
 """Full shaper design time (n_min search + H2 QP), ours vs a plain cvxpy formulation.
 
 The paper's modes (2.58 and 3.55 rad/s, xi = 0.01), s_f = 0.15, at Ts = 10 ms and 1 ms; median
-of 5 runs each, in one process. The cvxpy baseline solves the same constraints (same rows from
+of 7 runs each, in one process. "cold": the design caches are cleared before every run (a new
+belt: matrices, HiGHS model and all); "warm": the same modes again (a slider moving s_f: the
+matrices and the LP's last basis are reused, the LP and QP are still solved and n_min proven).
+The cvxpy baseline solves the same constraints (same rows from
 ``flyingbelt.shaping.conditions``) with cvxpy's default solvers: one new problem per length in
 a bisection from the same lower bound, then the QP.
 Run: .venv/bin/python benchmarks/shaper.py
@@ -14,11 +17,14 @@ import cvxpy as cp
 import numpy as np
 from timing import median_time
 
-from flyingbelt.shaping import design, paper_modes, smoothed_length
+from flyingbelt.shaping import cache, design, paper_modes, smoothed_length
 from flyingbelt.shaping.conditions import equality_system
 from flyingbelt.shaping.synthesis import lower_bound_taps
 
+RUNS = 7
 FALLBACKS = []  # solver failures of the default, retried with cvxpy's HiGHS interface
+TARGETS = {0.01: 0.002, 0.001: 0.030}  # cold design time [s]
+MIN_RATIO = 50
 
 
 def solve(problem, fallback):
@@ -51,20 +57,32 @@ def cvxpy_design(modes, ts, s_f):
     return hi, np.asarray(h.value)
 
 
+def cold_design(modes, ts):
+    cache.clear()
+    return design(modes, ts, 0.15)
+
+
 def main() -> None:
     warnings.simplefilter("ignore")
     modes = paper_modes()
-    design(modes, 0.01, 0.15)  # warm up (HiGHS banner, numba)
-    for ts, target in ((0.01, 0.010), (0.001, 0.100)):
-        t_ours, s = median_time(lambda ts=ts: design(modes, ts, 0.15))
+    design(modes, 0.01, 0.15)  # warm up (HiGHS banner, numba, imports)
+    for ts, target in TARGETS.items():
+        t_cold, s = median_time(lambda ts=ts: cold_design(modes, ts), RUNS)
+        t_warm, s_warm = median_time(lambda ts=ts: design(modes, ts, 0.15), RUNS)
+        assert np.array_equal(s.taps, s_warm.taps) and s.n_min == s_warm.n_min
         FALLBACKS.clear()
-        t_cvx, (n_min_cvx, h_cvx) = median_time(lambda ts=ts: cvxpy_design(modes, ts, 0.15))
+        t_cvx, (n_min_cvx, h_cvx) = median_time(lambda ts=ts: cvxpy_design(modes, ts, 0.15),
+                                                RUNS)
         diff = np.max(np.abs(h_cvx - s.taps)) if h_cvx.size == s.n else float("nan")
-        print(f"Ts = {1e3 * ts:g} ms: ours {1e3 * t_ours:.1f} ms (n_min {s.n_min}, n {s.n}), "
-              f"cvxpy {1e3 * t_cvx:.0f} ms (n_min {n_min_cvx}); ratio {t_cvx / t_ours:.0f}x; "
-              f"max tap difference {diff:.1e}; target <= {1e3 * target:g} ms")
+        ratio = t_cvx / t_cold
+        verdict = "met" if t_cold <= target and ratio >= MIN_RATIO else "MISSED"
+        print(f"Ts = {1e3 * ts:g} ms (n_min {s.n_min}, n {s.n}): cold {1e3 * t_cold:.2f} ms, "
+              f"warm {1e3 * t_warm:.2f} ms; cvxpy {1e3 * t_cvx:.0f} ms (n_min {n_min_cvx}); "
+              f"cvxpy / cold {ratio:.0f}x, cvxpy / warm {t_cvx / t_warm:.0f}x; "
+              f"max tap difference {diff:.1e}; target cold <= {1e3 * target:g} ms and "
+              f">= {MIN_RATIO}x: {verdict}")
         if FALLBACKS:
-            print(f"  (cvxpy's default solver failed {len(FALLBACKS)} times in 5 runs; "
+            print(f"  (cvxpy's default solver failed {len(FALLBACKS)} times in {RUNS} runs; "
                   f"retried with {sorted(set(FALLBACKS))})")
 
 

@@ -215,28 +215,35 @@ class WorkingSetLP:
         return False, None
 
 
-def shortest(A: np.ndarray, b: np.ndarray) -> tuple[int, np.ndarray] | None:
-    """(n_min, its earliest-mass taps) over A's columns, or None if even all are infeasible.
-
-    The earliest-mass vertex over all N columns (column generation from every k-th tap)
-    ends at a candidate length L; L − 1 is then solved and found infeasible (the proof), or
-    feasible with a shorter vertex, and so on. Falls back to ``coarse_to_fine`` on the full
-    model if HiGHS leaves a working set undecided."""
+def working_set_lp(A: np.ndarray, b: np.ndarray) -> WorkingSetLP:
+    """The earliest-mass LP (cost i/N on tap i) over A's N columns, starting from every k-th
+    column (about ``COARSE_COLUMNS`` of them) and their neighbourhoods as they are needed."""
     n_cols = A.shape[1]
-    cost = np.arange(n_cols) / n_cols
     k = max(1, n_cols // COARSE_COLUMNS)
-    lp = WorkingSetLP(A, b, cost, np.arange(0, n_cols, k))
+    lp = WorkingSetLP(A, b, np.arange(n_cols) / n_cols, np.arange(0, n_cols, k))
     lp.radius = k - 1
+    return lp
+
+
+def shortest(lp: WorkingSetLP) -> tuple[int, np.ndarray] | None:
+    """(n_min, its earliest-mass taps) over the LP's columns, or None if even all are
+    infeasible.
+
+    The earliest-mass vertex over all N columns ends at a candidate length L; L − 1 is then
+    solved and found infeasible (the proof), or feasible with a shorter vertex, and so on.
+    ``lp`` may have solved before (a warm start: its basis and columns are kept). Falls back to
+    ``coarse_to_fine`` on the full model if HiGHS leaves a working set undecided."""
+    n_cols = lp.A.shape[1]
     decided, best = lp.solve(n_cols)
     if not decided:
-        return coarse_to_fine(ColumnLP(A, b, cost))
+        return coarse_to_fine(ColumnLP(lp.A, lp.b, lp.c))
     if best is None:
         return None
     end = length_of(best)
     while end > 1:  # prove that one tap fewer is infeasible
         decided, h = lp.solve(end - 1)
         if not decided:
-            return coarse_to_fine(ColumnLP(A, b, cost))
+            return coarse_to_fine(ColumnLP(lp.A, lp.b, lp.c))
         if h is None:
             break
         best, end = h, length_of(h)

@@ -23,6 +23,7 @@ import daqp
 import numpy as np
 
 from flyingbelt.modes import ModalSet
+from flyingbelt.shaping import cache
 from flyingbelt.shaping.conditions import equality_system
 from flyingbelt.shaping.lp import FEASIBILITY_TOL, ColumnLP, shortest
 from flyingbelt.shaping.threads import one_blas_thread
@@ -87,10 +88,9 @@ def time_optimal(modes: ModalSet, ts_s: float, max_taps: int = MAX_DESIGN_TAPS
         raise InfeasibleShaperError(
             f"the shaper needs at least {lb} taps, above the limit max_taps = {max_taps}")
     n_cols = min(max_taps, max(lb, upper_estimate_taps(modes, ts_s)))
-    with one_blas_thread():
+    with one_blas_thread(), cache.LP_LOCK:
         while True:
-            A, b = equality_system(modes, n_cols, ts_s)
-            found = shortest(A, b)
+            found = shortest(cache.n_min_lp(modes, ts_s, n_cols))
             if found is not None:
                 break
             if n_cols >= max_taps:
@@ -147,7 +147,7 @@ def h2_daqp(A: np.ndarray, b: np.ndarray) -> np.ndarray | None:
     bu = np.concatenate([np.full(n, 1e30), b])
     bl = np.concatenate([np.zeros(n), b])
     sense = np.concatenate([np.zeros(n), np.full(m, 5)]).astype(np.int32)
-    x, _, flag, _ = daqp.solve(np.eye(n), np.zeros(n), np.ascontiguousarray(A), bu, bl, sense,
+    x, _, flag, _ = daqp.solve(np.eye(n), np.zeros(n), np.array(A, order="C"), bu, bl, sense,
                                primal_tol=1e-12)
     return np.maximum(np.asarray(x), 0.0) if flag > 0 else None
 
@@ -159,7 +159,7 @@ def h2_optimal(modes: ModalSet, ts_s: float, n: int, method: str = "dual") -> np
 
 
 def _h2_optimal(modes: ModalSet, ts_s: float, n: int, method: str) -> np.ndarray:
-    A, b = equality_system(modes, n, ts_s)
+    A, b = cache.equality(modes, n, ts_s)
     h = None
     if method == "dual":
         h = h2_dual_newton(A, b)

@@ -1,0 +1,53 @@
+"""Per-(modes, Ts) caches for repeated designs (sliders, sweeps over s_f): the constant
+constraint matrices and the n_min LP with its last basis (the next search starts warm). The
+results are not cached: every design still solves its LP and QP, proves n_min and checks the
+constraints; only the work of setting them up again is saved.
+"""
+
+from __future__ import annotations
+
+import functools
+import threading
+from collections import OrderedDict
+
+import numpy as np
+
+from flyingbelt.modes import ModalSet
+from flyingbelt.shaping.conditions import equality_system
+from flyingbelt.shaping.lp import WorkingSetLP, working_set_lp
+
+MAX_ENTRIES = 16
+
+
+@functools.lru_cache(maxsize=2 * MAX_ENTRIES)
+def equality(modes: ModalSet, n: int, ts_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """``equality_system(modes, n, ts_s)``, computed once (read-only arrays)."""
+    A, b = equality_system(modes, n, ts_s)
+    A.setflags(write=False)
+    b.setflags(write=False)
+    return A, b
+
+
+_LPS: OrderedDict[tuple, WorkingSetLP] = OrderedDict()
+#: One design at a time uses a cached LP (a HiGHS model is not thread-safe).
+LP_LOCK = threading.Lock()
+
+
+def n_min_lp(modes: ModalSet, ts_s: float, n_cols: int) -> WorkingSetLP:
+    """The n_min LP over ``n_cols`` taps, reused (with its basis) while it stays cached.
+    Call with ``LP_LOCK`` held."""
+    key = (modes, float(ts_s), int(n_cols))
+    lp = _LPS.get(key)
+    if lp is None:
+        lp = _LPS[key] = working_set_lp(*equality(modes, n_cols, ts_s))
+        while len(_LPS) > MAX_ENTRIES:
+            _LPS.popitem(last=False)
+    _LPS.move_to_end(key)
+    return lp
+
+
+def clear() -> None:
+    """Forget everything cached (the next design starts cold)."""
+    equality.cache_clear()
+    with LP_LOCK:
+        _LPS.clear()
