@@ -101,3 +101,16 @@ def test_one_blas_thread_while_designing():
     with one_blas_thread():
         assert all(lib["num_threads"] == 1 for lib in threadpool_info()
                    if lib["user_api"] == "blas")
+
+
+def test_cached_designs_are_kept_apart_by_modes_and_ts():
+    a, b = paper_modes(0.01), paper_modes(0.03)
+    cold = {}
+    for modes, ts in ((a, 0.01), (a, 0.005), (b, 0.01)):
+        cache.clear()
+        cold[modes, ts] = design(modes, ts, 0.15)
+    cache.clear()
+    for modes, ts in ((a, 0.01), (a, 0.005), (b, 0.01), (a, 0.01)):
+        s = design(modes, ts, 0.15)  # the caches now hold the other designs too
+        assert s.n_min == cold[modes, ts].n_min
+        np.testing.assert_array_equal(s.taps, cold[modes, ts].taps)
