@@ -105,12 +105,16 @@ def test_one_blas_thread_while_designing():
 
 def test_cached_designs_are_kept_apart_by_modes_and_ts():
     a, b = paper_modes(0.01), paper_modes(0.03)
+    close_ts = TS * (1 + 1e-6)  # the same LP size as at TS, another grid
+    assert synthesis.upper_estimate_taps(a, close_ts) == synthesis.upper_estimate_taps(a, TS)
+    runs = ((a, TS), (a, close_ts), (a, 0.005), (b, TS))
     cold = {}
-    for modes, ts in ((a, 0.01), (a, 0.005), (b, 0.01)):
+    for modes, ts in runs:
         cache.clear()
-        cold[modes, ts] = design(modes, ts, 0.15)
+        cold[modes, ts] = design_time_optimal(modes, ts), design(modes, ts, 0.15)
     cache.clear()
-    for modes, ts in ((a, 0.01), (a, 0.005), (b, 0.01), (a, 0.01)):
-        s = design(modes, ts, 0.15)  # the caches now hold the other designs too
-        assert s.n_min == cold[modes, ts].n_min
-        np.testing.assert_array_equal(s.taps, cold[modes, ts].taps)
+    for modes, ts in (*runs, runs[0]):  # the caches now hold the other designs too
+        for s, ref in zip((design_time_optimal(modes, ts), design(modes, ts, 0.15)),
+                          cold[modes, ts], strict=True):
+            assert s.n_min == ref.n_min
+            np.testing.assert_array_equal(s.taps, ref.taps)
