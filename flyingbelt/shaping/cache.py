@@ -16,7 +16,7 @@ from flyingbelt.modes import ModalSet
 from flyingbelt.shaping.conditions import equality_system
 from flyingbelt.shaping.lp import WorkingSetLP, working_set_lp
 
-MAX_ENTRIES = 16
+MAX_ENTRIES = 8  # designs kept (a 1 ms-grid entry holds ~1 MB of matrices)
 
 
 @functools.lru_cache(maxsize=2 * MAX_ENTRIES)
