@@ -158,13 +158,16 @@ class WorkingSetLP:
         self.in_model[js] = True
 
     def _near_support(self, end: int) -> np.ndarray:
-        """The columns within ``radius`` taps of the vertex's support (a coarse vertex's fine
-        neighbourhood, where the fine optimum lies), not yet in the model; halves the radius."""
+        """Columns near the vertex's support, not yet in the model: every (radius/2)-th tap
+        within ``radius`` of it (where the next finer grid's optimum lies); halves the radius."""
         x = np.asarray(self.h.getSolution().col_value)
         support = self.cols[x > 0]
-        near = (support[:, None] + np.arange(-self.radius, self.radius + 1)).ravel()
+        step = max(1, (self.radius + 1) // 2)
+        offsets = np.arange(-self.radius, self.radius + 1)
+        offsets = offsets[offsets % step == 0]
+        near = (support[:, None] + offsets).ravel()
         near = np.unique(near[(near >= 0) & (near < end)])
-        self.radius //= 2
+        self.radius = step - 1
         return near[~self.in_model[near]]
 
     def _set_end(self, end: int) -> None:
