@@ -1,13 +1,15 @@
-"""The shortest nonnegative shaper on a Ts grid: n_min by a coarse-to-fine LP (paper §V, step 1).
+"""The shortest nonnegative shaper on a Ts grid: n_min by one LP on HiGHS (paper §V, step 1).
 
-One HiGHS model over N ≥ n_min columns, min Σ i·h_i (the earliest mass) s.t. A h = b, h ≥ 0,
-where a column is switched off by its upper bound 0. The solve starts on a coarse subgrid
-(every k-th tap, k a power of 2) and halves k: each level's vertex is feasible on the next, so
-HiGHS restarts from it (a warm start, a few pivots). Columns past a level's last nonzero are
-switched off: that length is feasible, and only shorter ones are of interest. At k = 1 the
-vertex's last nonzero gives a candidate length L; L − 1 is then solved and found infeasible
-(the proof), or feasible with a shorter vertex, and so on. The earliest-mass vertex almost
-always ends at n_min, so a design costs a handful of warm-started solves.
+min Σ i·h_i (the earliest mass) s.t. A h = b, h ≥ 0 over N ≥ n_min taps, by column generation
+(``WorkingSetLP``): HiGHS holds a working set of columns, every k-th tap at first (a coarse
+grid); the neighbourhood of each vertex's support joins on ever finer subgrids, then any
+column whose reduced cost is negative, until none is. The vertex's last nonzero is a candidate
+length L (the earliest-mass vertex almost always ends at n_min); L − 1 is then solved and found
+infeasible — HiGHS's Farkas ray, checked against all columns, is the proof — or feasible with a
+shorter vertex, and so on (``shortest``). A design costs a handful of warm-started solves.
+
+``ColumnLP`` holds all columns (lengths set by column bounds): the independent check of the
+tests and the fallback (``coarse_to_fine``) if HiGHS ever leaves a working set undecided.
 """
 
 from __future__ import annotations
