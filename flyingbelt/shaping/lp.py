@@ -159,10 +159,10 @@ class WorkingSetLP:
         self.on = np.concatenate([self.on, np.ones(k, bool)])
         self.in_model[js] = True
 
-    def _near_support(self, end: int) -> np.ndarray:
-        """Columns near the vertex's support, not yet in the model: every (radius/2)-th tap
-        within ``radius`` of it (where the next finer grid's optimum lies); halves the radius."""
-        x = np.asarray(self.h.getSolution().col_value)
+    def _near_support(self, x: np.ndarray, end: int) -> np.ndarray:
+        """Columns near the support of the vertex ``x`` (the model's columns), not yet in the
+        model: every (radius/2)-th tap within ``radius`` of it (where the next finer grid's
+        optimum lies); halves the radius."""
         support = self.cols[x > 0]
         step = max(1, (self.radius + 1) // 2)
         offsets = np.arange(-self.radius, self.radius + 1)
@@ -190,8 +190,9 @@ class WorkingSetLP:
             self.h.run()
             status = self.h.getModelStatus()
             if status == highspy.HighsModelStatus.kOptimal:
-                y = np.asarray(self.h.getSolution().row_dual)
-                score = A.T @ y - self.c[:end]  # > 0: a column that lowers the cost
+                solution = self.h.getSolution()
+                x, y = np.asarray(solution.col_value), np.asarray(solution.row_dual)
+                score = y @ A - self.c[:end]  # > 0: a column that lowers the cost
                 tol = 1e-10
             elif status == highspy.HighsModelStatus.kInfeasible:
                 _, has_ray, ray = self.h.getDualRay()
@@ -200,7 +201,7 @@ class WorkingSetLP:
                 y = np.asarray(ray)
                 if b @ y < 0:
                     y = -y
-                score = A.T @ y - b @ y  # ≥ 0: a column the certificate does not exclude
+                score = y @ A - b @ y  # ≥ 0: a column the certificate does not exclude
                 tol = -1e-9 * abs(b @ y)
             else:
                 return False, None
@@ -209,13 +210,13 @@ class WorkingSetLP:
             if enter.size == 0:
                 if status != highspy.HighsModelStatus.kOptimal:
                     return True, None
-                x = np.zeros(end)
-                x[self.cols[self.on]] = np.asarray(self.h.getSolution().col_value)[self.on]
-                return True, polish(A, b, x)
+                taps = np.zeros(end)
+                taps[self.cols[self.on]] = x[self.on]
+                return True, polish(A, b, taps)
             if enter.size > 2 * A.shape[0]:
                 enter = enter[np.argpartition(-score[enter], 2 * A.shape[0])[:2 * A.shape[0]]]
             if self.radius > 0 and status == highspy.HighsModelStatus.kOptimal:
-                enter = np.union1d(enter, self._near_support(end))
+                enter = np.union1d(enter, self._near_support(x, end))
             self.add(np.sort(enter))
         return False, None
 
