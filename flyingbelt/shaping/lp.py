@@ -138,6 +138,8 @@ class WorkingSetLP:
         self.in_model[self.cols] = True
         self.on = np.ones(self.cols.size, bool)
         self.h = new_highs()
+        # primal simplex: joining columns keep the basis primal feasible, so it goes straight on
+        self.h.setOptionValue("simplex_strategy", 4)
         n = self.cols.size
         self.h.passModel(n, m, m * n, int(highspy.MatrixFormat.kColwise),
                          int(highspy.ObjSense.kMinimize), 0.0, self.c[self.cols], np.zeros(n),
