@@ -125,3 +125,8 @@ def test_undamped_zv_sensitivity_is_a_cosine():
 def test_impulses_without_positive_sum_are_refused():
     with pytest.raises(ValueError, match="positive sum"):
         sensitivity_impulses([1.0, -1.0], [0.0, 1.0], 2.0)
+
+
+def test_ei_beyond_its_damping_range_says_what_to_use():
+    with pytest.raises(ValueError, match=r"no 3-hump EI shaper found at xi = 0.6 .*use zvd"):
+        classic.continuous("3hump_ei", W0, 0.6)

@@ -115,6 +115,7 @@ def solve(humps: int, xi: float, v_tol: float,
             x = _solve_from(x, humps, float(z), v_tol)
             if x is None:
                 raise ValueError(f"no {humps}-hump EI shaper found at xi = {xi:g} "
-                                 f"(the solve failed at xi = {z:.3g})")
+                                 f"(the solve failed at xi = {z:.3g}); for so much damping "
+                                 "use zvd or zvdd")
     a, tau, free = _split(x, humps)
     return a, tau, _frequencies(free, humps)
