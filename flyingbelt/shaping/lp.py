@@ -104,7 +104,7 @@ def polish(A: np.ndarray, b: np.ndarray, h: np.ndarray) -> np.ndarray | None:
     support = np.flatnonzero(h > 1e-12 * max(1.0, np.max(h)))
     if support.size == 0:
         return None
-    sol, *_ = np.linalg.lstsq(A[:, support], b, rcond=None)
+    sol = _solve_on(A[:, support], b)
     out = np.zeros_like(h)
     out[support] = sol
     if np.min(out) < -1e-12 or np.max(np.abs(A @ out - b)) > FEASIBILITY_TOL:
@@ -112,6 +112,20 @@ def polish(A: np.ndarray, b: np.ndarray, h: np.ndarray) -> np.ndarray | None:
         if np.max(np.abs(A @ out - b)) > 1e2 * FEASIBILITY_TOL:
             return None
     return np.maximum(out, 0.0)
+
+
+def _solve_on(As: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The (least-squares) solution of As x = b: LU when As is square (a vertex: one nonzero
+    per row; ``polish`` checks the residual), else the SVD."""
+    if As.shape[0] == As.shape[1]:
+        with np.errstate(all="ignore"):
+            try:
+                x = np.linalg.solve(As, b)
+            except np.linalg.LinAlgError:
+                x = None
+        if x is not None and np.all(np.isfinite(x)):
+            return x
+    return np.linalg.lstsq(As, b, rcond=None)[0]
 
 
 def length_of(h: np.ndarray) -> int:
@@ -137,6 +151,9 @@ class WorkingSetLP:
         self.in_model = np.zeros(A.shape[1], bool)
         self.in_model[self.cols] = True
         self.on = np.ones(self.cols.size, bool)
+        # column starts and row indices of dense columns (sliced for any number of them)
+        self.starts = np.arange(0, m * A.shape[1], m, dtype=np.int32)
+        self.rows = np.tile(np.arange(m, dtype=np.int32), A.shape[1])
         self.h = new_highs()
         # primal simplex: joining columns keep the basis primal feasible, so it goes straight on
         self.h.setOptionValue("simplex_strategy", 4)
@@ -144,8 +161,7 @@ class WorkingSetLP:
         self.h.passModel(n, m, m * n, int(highspy.MatrixFormat.kColwise),
                          int(highspy.ObjSense.kMinimize), 0.0, self.c[self.cols], np.zeros(n),
                          np.full(n, highspy.kHighsInf), b, b,
-                         np.arange(0, m * n + 1, m, dtype=np.int32),
-                         np.tile(np.arange(m, dtype=np.int32), n),
+                         np.arange(0, m * n + 1, m, dtype=np.int32), self.rows[:m * n],
                          np.ascontiguousarray(A[:, self.cols].T).ravel(), np.zeros(n, np.int32))
         self.end = A.shape[1]
         self.radius = 0  # > 0: entering columns bring their support's neighbourhood along
@@ -154,8 +170,7 @@ class WorkingSetLP:
         """Columns ``js`` (not yet in the model) join the working set."""
         m, k = self.A.shape[0], js.size
         self.h.addCols(k, self.c[js], np.zeros(k), np.full(k, highspy.kHighsInf), m * k,
-                       np.arange(0, m * k, m, dtype=np.int32),
-                       np.tile(np.arange(m, dtype=np.int32), k),
+                       self.starts[:k], self.rows[:m * k],
                        np.ascontiguousarray(self.A[:, js].T).ravel())
         self.cols = np.concatenate([self.cols, js])
         self.on = np.concatenate([self.on, np.ones(k, bool)])
@@ -170,9 +185,10 @@ class WorkingSetLP:
         offsets = np.arange(-self.radius, self.radius + 1)
         offsets = offsets[offsets % step == 0]
         near = (support[:, None] + offsets).ravel()
-        near = np.unique(near[(near >= 0) & (near < end)])
+        mask = np.zeros(end, bool)
+        mask[near[(near >= 0) & (near < end)]] = True
         self.radius = step - 1
-        return near[~self.in_model[near]]
+        return np.flatnonzero(mask & ~self.in_model[:end])
 
     def _set_end(self, end: int) -> None:
         on = self.cols < end
@@ -218,7 +234,8 @@ class WorkingSetLP:
             if enter.size > 2 * A.shape[0]:
                 enter = enter[np.argpartition(-score[enter], 2 * A.shape[0])[:2 * A.shape[0]]]
             if self.radius > 0 and status == highspy.HighsModelStatus.kOptimal:
-                enter = np.union1d(enter, self._near_support(x, end))
+                near = self._near_support(x, end)
+                enter = np.union1d(enter, near) if enter.size else near
             self.add(np.sort(enter))
         return False, None
 
