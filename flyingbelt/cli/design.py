@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 import sys
 
+from flyingbelt.device.compat import warn_board_compatibility
+
 ORDERS = {"zv": 0, "zvd": 1, "zvdd": 2}
 #: ``--classic`` names → the classic shapers' names in ``flyingbelt.shaping.classic``
 CLASSIC = {"zv": "zv", "mzv": "mzv", "zvd": "zvd", "zvdd": "zvdd", "ei": "ei",
@@ -89,8 +91,7 @@ def cmd_design(args) -> int:
         shaper = design(modes, args.ts, sf, use_bands=args.bands)
     if args.output:
         save_xml(shaper, args.output)
-        # TODO(lead): print the board-compatibility warnings for this shaper here (Ts against
-        # the board's tick, n against its maxtaps), once the link's check is merged.
+    warn_board_compatibility(shaper, args.output)  # still written: other boards, other uses
     residual = shaper.residual_at_modes()
     if args.json:
         print(json.dumps({"n_min": shaper.n_min, "n": shaper.n, "ts_s": shaper.ts_s,
