@@ -20,10 +20,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from flyingbelt.fleet.installation import Installation
-from flyingbelt.fleet.topics import MAX_OTA_PAYLOAD, ROOT
+from flyingbelt.fleet.topics import MAX_PACKET, ROOT
 from flyingbelt.io import atomic_write_text
 
-MAX_PACKET = MAX_OTA_PAYLOAD + 512  # the broker drops any client that sends a larger packet
 COORDINATOR, VIEWER = "coordinator", "viewer"
 
 

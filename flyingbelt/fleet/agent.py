@@ -1,0 +1,354 @@
+"""The belt agent: one board ↔ the broker (firmware/MQTT.md).
+
+Each belt has its own MQTT connection (its own credentials and last will) and its own worker
+thread, which alone talks to the board: commands first, then the newest target, then a
+STATUS every second. paho's network thread only checks payloads and queues them, so a slow
+board never stalls the broker link. A refused payload is logged and counted, never sent on.
+
+    agent = Agent(url, [BeltAgent(belt, port, password), ...]).start()
+"""
+
+from __future__ import annotations
+
+import collections
+import json
+import logging
+import math
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from flyingbelt.device import DeviceError
+from flyingbelt.fleet import topics as tp
+from flyingbelt.fleet.board import BoardLink
+from flyingbelt.fleet.installation import Belt
+from flyingbelt.fleet.mqtt import make_client, start
+from flyingbelt.fleet.ota import OTA_COMMANDS, SimulatedOtaStore
+
+log = logging.getLogger("flyingbelt.agent")
+
+MAX_AGE_S = 0.25        # a target older than this (after the clock offset) is stale
+STATUS_PERIOD_S = 1.0
+UPLOAD_IDLE_S = 10.0    # an upload owner silent this long loses the upload
+UPLOAD = ("UB", "UC", "UE")
+
+
+class ClockOffset:
+    """The smallest (receive − send) time of the last 30 s, in 1 s buckets: the clock offset
+    between sender and agent plus the fastest delivery (clocks need not be synchronised)."""
+
+    def __init__(self, window_s: int = 30) -> None:
+        self.buckets: collections.deque[tuple[int, float]] = collections.deque()
+        self.window_s = window_s
+
+    def update(self, now_s: float, delta_s: float) -> float:
+        sec = int(now_s)
+        if self.buckets and self.buckets[-1][0] == sec:
+            if delta_s < self.buckets[-1][1]:
+                self.buckets[-1] = (sec, delta_s)
+        else:
+            self.buckets.append((sec, delta_s))
+        while self.buckets[0][0] <= sec - self.window_s:
+            self.buckets.popleft()
+        return min(d for _, d in self.buckets)
+
+    def reset(self) -> None:
+        self.buckets.clear()
+
+
+@dataclass
+class Counters:
+    forwarded: int = 0        # targets the board accepted
+    refused: int = 0          # payloads refused by the agent
+    stale: int = 0            # targets dropped as late or out of order
+    superseded: int = 0       # targets replaced by a newer one before the board got them
+    board_errors: int = 0     # ERR replies of the board to forwarded lines
+    broker_reconnects: int = 0
+    board_reconnects: int = 0
+    latencies_s: collections.deque = field(  # sender → the board's OK T [s], the latest
+        default_factory=lambda: collections.deque(maxlen=500_000))
+
+
+class BeltAgent:
+    def __init__(self, belt: Belt, port: str, password: str, silence_s: float = 2.0,
+                 root: str = tp.ROOT, ota_dir: str | Path | None = None,
+                 timeout_s: float = 1.0, keep_latencies: bool = True) -> None:
+        self.belt, self.port, self.password = belt, port, password
+        self.silence_s, self.root = silence_s, root
+        self.board = BoardLink(port, timeout_s)
+        self.ota = SimulatedOtaStore(ota_dir) if ota_dir is not None else None
+        self.count = Counters()
+        self.keep_latencies = keep_latencies
+        self.refusals: list[tuple[str, int, str]] = []  # (leaf, code, message), for tests
+        self.client = None
+        self.connected = threading.Event()
+        self._cv = threading.Condition()
+        self._target: tp.Target | None = None
+        self._commands: collections.deque[tuple[str, str, str]] = collections.deque()
+        self._last_t_us = 0
+        self._offset = ClockOffset()
+        self._upload_owner: tuple[str, float] | None = None
+        self._status: dict[str, str] = {}
+        self._homed = False
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._next_open = 0.0
+        self._open_delay = 0.1
+
+    # -- topics --------------------------------------------------------------------------------
+    def topic(self, leaf: str) -> str:
+        return tp.topic(self.belt.id, leaf, self.root)
+
+    def _will(self) -> bytes:
+        return json.dumps({"online": False, "belt": self.belt.id,
+                           "reason": "agent lost"}).encode()
+
+    # -- MQTT side (paho's thread) ---------------------------------------------------------
+    def connect(self, url: str, cafile: str = "") -> None:
+        self.client = make_client(url, self.belt.user, self.password,
+                                  client_id=f"agent-{self.belt.id}", cafile=cafile,
+                                  will=(self.topic("status"), self._will()))
+        self.client.on_connect = self._on_connect
+        self.client.on_disconnect = self._on_disconnect
+        self.client.on_message = self._on_message
+        start(self.client)
+
+    def _on_connect(self, client, userdata, flags, reason, props=None) -> None:
+        if reason.is_failure:
+            log.error("belt %s: the broker refused the agent: %s", self.belt.id, reason)
+            return
+        self.count.broker_reconnects += 1  # connections so far; reported minus the first
+        client.subscribe([(self.topic("target"), 0), (self.topic("cmd"), 1),
+                          (self.topic("ota"), 1)])
+        self._offset.reset()
+        self.connected.set()
+        self._publish_status()
+
+    def _on_disconnect(self, client, userdata, flags, reason, props=None) -> None:
+        self.connected.clear()
+        with self._cv:  # nothing received before the outage is sent after it
+            if self._target is not None:
+                self.count.stale += 1
+            self._target = None
+        log.warning("belt %s: broker connection lost (%s); reconnecting", self.belt.id, reason)
+
+    def _refuse(self, leaf: str, payload: bytes, err: tp.PayloadError) -> None:
+        self.count.refused += 1
+        self.refusals.append((leaf, err.code, str(err)))
+        log.warning("belt %s: refused %s payload (%d bytes): ERR %d %s: %s", self.belt.id,
+                    leaf, len(payload), err.code, tp.NAMES[err.code], err)
+        req = tp.request_id(payload)
+        if leaf != "target" and req != "-":
+            self.client.publish(self.topic("ack"), tp.refusal(req, err.code, "-", str(err)), 1)
+
+    def _on_message(self, client, userdata, msg) -> None:
+        leaf = msg.topic.rsplit("/", 1)[-1]
+        try:
+            if leaf == "target":
+                self._on_target(tp.parse_target(msg.payload))
+            elif leaf == "cmd":
+                c = tp.parse_command(msg.payload)
+                self._queue(c.req, c.name, c.line)
+            elif leaf == "ota":
+                req, rest = tp.parse_request(msg.payload)
+                fields = tp.checked_line(rest)
+                if fields[0] not in OTA_COMMANDS:
+                    raise tp.PayloadError(tp.E_NOT_ALLOWED, f"{fields[0][:8]!r} is not an "
+                                                            "OTA command")
+                self._queue(req, fields[0], rest)
+        except tp.PayloadError as e:
+            self._refuse(leaf, msg.payload, e)
+
+    def _on_target(self, t: tp.Target) -> None:
+        now = time.time()
+        delta = now - t.t_us * 1e-6
+        with self._cv:
+            if t.t_us <= self._last_t_us and self._last_t_us - t.t_us < 1_000_000:
+                self.count.stale += 1  # out of order, or a duplicate
+                return
+            if t.t_us < self._last_t_us:
+                self._offset.reset()   # the sender's clock stepped back: a new sender
+            offset = self._offset.update(now, delta)
+            if delta - offset > MAX_AGE_S:
+                self.count.stale += 1
+                return
+            self._last_t_us = t.t_us
+            if self._target is not None:
+                self.count.superseded += 1
+            self._target = t
+            self._cv.notify()
+
+    def _queue(self, req: str, name: str, text: str) -> None:
+        with self._cv:
+            self._commands.append((req, name, text))
+            self._cv.notify()
+
+    # -- board side (the worker thread) ----------------------------------------------------
+    def start(self) -> BeltAgent:
+        self._thread = threading.Thread(target=self._run, name=f"belt-{self.belt.id}",
+                                        daemon=True)
+        self._thread.start()
+        return self
+
+    def stop(self, publish_offline: bool = True) -> None:
+        self._stop.set()
+        with self._cv:
+            self._cv.notify()
+        if self._thread is not None:
+            self._thread.join(timeout=5)
+        if self.client is not None:
+            if publish_offline and self.connected.is_set():
+                doc = {"online": False, "belt": self.belt.id, "reason": "agent stopped"}
+                self.client.publish(self.topic("status"), json.dumps(doc), 1,
+                                    retain=True).wait_for_publish(2)
+            self.client.disconnect()
+            self.client.loop_stop()
+        self.board.close()
+
+    def _ensure_board(self) -> bool:
+        if self.board.is_open:
+            return True
+        if time.monotonic() < self._next_open:
+            return False
+        try:
+            self.board.open()
+            reply = self.board.exchange(tp.line("IDLE", f"{math.degrees(self.belt.idle_rad):.3f}",
+                                                f"{self.silence_s:.3f}"))
+            if not reply.startswith("OK"):
+                log.error("belt %s: the board refused the idle setting: %s", self.belt.id, reply)
+            self._status = self.board.status()
+            self._homed = self._status.get("state") in ("IDLE", "RUN")
+            self.count.board_reconnects += 1
+            self._open_delay = 0.1
+            log.info("belt %s: board on %s: %s", self.belt.id, self.port, self._status.get("fw"))
+            self._publish_status()
+            return True
+        except (DeviceError, OSError) as e:
+            self.board.close()
+            self._next_open = time.monotonic() + self._open_delay
+            self._open_delay = min(2.0 * self._open_delay, 2.0)  # back-off
+            log.warning("belt %s: board on %s unreachable: %s", self.belt.id, self.port, e)
+            return False
+
+    def _run(self) -> None:
+        next_status = time.monotonic() + STATUS_PERIOD_S
+        while not self._stop.is_set():
+            with self._cv:
+                if not self._commands and self._target is None:
+                    self._cv.wait(timeout=max(0.0, min(0.2, next_status - time.monotonic())))
+                cmd = self._commands.popleft() if self._commands else None
+                target = None
+                if cmd is None and self._target is not None:
+                    target, self._target = self._target, None
+            try:
+                if cmd is not None:
+                    self._do_command(*cmd)
+                elif target is not None:
+                    self._do_target(target)
+                if time.monotonic() >= next_status:
+                    next_status = time.monotonic() + STATUS_PERIOD_S
+                    if self._ensure_board():
+                        self._status = self.board.status()
+                    self._publish_status()
+            except DeviceError as e:
+                log.warning("belt %s: board lost: %s", self.belt.id, e)
+                self._publish_status()
+
+    def _do_target(self, t: tp.Target) -> None:
+        if not self._ensure_board():
+            self.count.stale += 1
+            return
+        reply = self.board.exchange(t.line)
+        if reply.startswith("OK T"):
+            self.count.forwarded += 1
+            self._homed = True
+            if self.keep_latencies:
+                self.count.latencies_s.append(time.time() - t.t_us * 1e-6)
+        else:
+            self.count.board_errors += 1
+
+    def _upload_check(self, req: str, name: str) -> tp.PayloadError | None:
+        owner = req.rsplit(":", 1)[0]
+        now = time.monotonic()
+        if self._upload_owner is not None and now - self._upload_owner[1] > UPLOAD_IDLE_S:
+            self._upload_owner = None
+        if self._upload_owner is not None and self._upload_owner[0] != owner:
+            return tp.PayloadError(tp.E_BUSY_UPLOAD, "another requester's upload is open")
+        return None
+
+    def _do_command(self, req: str, name: str, text: str) -> None:
+        if name in UPLOAD and (err := self._upload_check(req, name)) is not None:
+            self._refuse("cmd", req.encode(), err)
+            return
+        if name in OTA_COMMANDS and self.ota is not None:
+            reply = self.ota.handle(text)
+        elif not self._ensure_board():
+            reply = tp.line("ERR", tp.E_NO_BOARD, tp.NAMES[tp.E_NO_BOARD], name,
+                            "the board does not answer")
+        else:
+            reply = self.board.exchange(text)
+        ok = reply.startswith("OK")
+        if not ok:
+            self.count.board_errors += 1
+            log.warning("belt %s: %s from %s: %s", self.belt.id, name, req, reply)
+        if name in UPLOAD:
+            owner = req.rsplit(":", 1)[0]
+            self._upload_owner = (owner, time.monotonic()) if ok and name != "UE" else None
+        if name == "HOME" and ok:
+            self._homed = False
+        self.client.publish(self.topic("ack"), f"{req} {reply}".encode("ascii"), 1)
+        if name in ("HOME", "STOP", "IDLE", "LIMITS", "UE", "STATUS", "OR", "OV"):
+            if self.board.is_open:
+                self._status = self.board.status()
+                if name == "HOME":
+                    self._homed = self._status.get("state") in ("IDLE", "RUN")
+            self._publish_status()
+
+    def status_doc(self) -> dict:
+        st, c = self._status, self.count
+        doc = {"online": True, "belt": self.belt.id, "board": self.board.is_open,
+               "state": st.get("state", "?"), "fw": st.get("fw", ""),
+               "crc": st.get("crc", "").lower(), "taps": int(st.get("taps", 0) or 0),
+               "homed": self._homed or st.get("state") in ("IDLE", "RUN"),
+               "pos": int(st.get("pos", 0) or 0), "target": int(st.get("target", 0) or 0),
+               "frames": int(st.get("frames", 0) or 0), "gaps": int(st.get("gaps", 0) or 0),
+               "errors": int(st.get("errors", 0) or 0), "refused": c.refused,
+               "stale": c.stale, "superseded": c.superseded, "forwarded": c.forwarded,
+               "broker_reconnects": max(0, c.broker_reconnects - 1),
+               "board_reconnects": max(0, c.board_reconnects - 1), "t": round(time.time(), 3)}
+        if self.ota is not None:
+            doc["image"] = self.ota.running.version
+        return doc
+
+    def _publish_status(self) -> None:
+        if self.client is not None and self.connected.is_set():
+            self.client.publish(self.topic("status"), json.dumps(self.status_doc()), 1,
+                                retain=True)
+
+
+class Agent:
+    """One process serving several boards."""
+
+    def __init__(self, url: str, belts: list[BeltAgent], cafile: str = "") -> None:
+        self.url, self.belts, self.cafile = url, belts, cafile
+
+    def start(self) -> Agent:
+        for b in self.belts:
+            b.start()
+            b.connect(self.url, self.cafile)
+        return self
+
+    def wait_connected(self, timeout_s: float = 10.0) -> bool:
+        deadline = time.monotonic() + timeout_s
+        return all(b.connected.wait(max(0.0, deadline - time.monotonic())) for b in self.belts)
+
+    def stop(self) -> None:
+        for b in self.belts:
+            b.stop()
+
+    def __enter__(self) -> Agent:
+        return self.start()
+
+    def __exit__(self, *exc) -> None:
+        self.stop()

@@ -1,0 +1,66 @@
+"""One board for an agent: opened and handshaken by ``BeltClient``; a line in, its reply line out
+verbatim (so that MQTT carries the board's own reply)."""
+
+from __future__ import annotations
+
+import contextlib
+
+import serial
+
+from flyingbelt.device import BeltClient, DeviceError
+from flyingbelt.device.protocol import ProtocolError, decode, status_fields
+
+
+class BoardLink:
+    def __init__(self, port: str, timeout_s: float = 1.0) -> None:
+        self.port, self.timeout_s = port, timeout_s
+        self.client: BeltClient | None = None
+        self.skipped = 0  # lines that were not the reply to what we sent
+
+    @property
+    def is_open(self) -> bool:
+        return self.client is not None
+
+    def open(self) -> list[str]:
+        self.close()
+        client = BeltClient(self.port, timeout_s=self.timeout_s, reconnect_s=0.0)
+        client.open()
+        self.client = client
+        return client.info
+
+    def close(self) -> None:
+        if self.client is not None:
+            with contextlib.suppress(OSError, serial.SerialException):
+                self.client.close()
+            self.client = None
+
+    def exchange(self, line: str) -> str:
+        """Send one line (without '\\n'); return the board's reply line (without '\\n').
+        Lines that are not the reply (noise, a bad checksum, another command's) are skipped,
+        at most 10. Raises ``DeviceError`` if the board does not answer; the link is closed."""
+        if self.client is None:
+            raise DeviceError(f"{self.port} is not open")
+        ser = self.client.ser
+        command = line.split(" ", 1)[0].split("*", 1)[0]
+        try:
+            ser.write(line.encode("ascii") + b"\n")
+            for _ in range(10):
+                raw = ser.readline()
+                if not raw.endswith(b"\n"):
+                    break
+                try:
+                    reply = decode(raw)
+                except ProtocolError:
+                    self.skipped += 1
+                    continue
+                if reply.command in (command, "-"):
+                    return raw.decode("ascii").rstrip("\r\n")
+                self.skipped += 1
+        except (OSError, serial.SerialException) as e:
+            self.close()
+            raise DeviceError(f"{self.port}: {e}") from None
+        self.close()
+        raise DeviceError(f"no reply to {command} from {self.port} within {self.timeout_s:g} s")
+
+    def status(self) -> dict[str, str]:
+        return status_fields(decode(self.exchange("STATUS").encode() + b"\n"))

@@ -1,0 +1,152 @@
+"""``FleetClient``: commands to belts over the broker, each waited for by its ack; every belt's
+retained status. Used by the coordinator and the ``fleet`` tools."""
+
+from __future__ import annotations
+
+import json
+import threading
+import time
+import uuid
+from dataclasses import dataclass
+
+from flyingbelt.device.protocol import upload_lines
+from flyingbelt.fleet import topics as tp
+from flyingbelt.fleet.installation import Installation
+from flyingbelt.fleet.mqtt import connect, make_client
+from flyingbelt.shaping.coeffs import crc32_of_taps
+
+
+@dataclass(frozen=True)
+class Result:
+    belt: str
+    ok: bool
+    detail: str
+
+
+class FleetClient:
+    def __init__(self, inst: Installation, user: str = "coordinator", password: str | None = None,
+                 url: str | None = None, cafile: str = "") -> None:
+        self.inst = inst
+        self.root = inst.broker.root
+        self.url = url or inst.broker.url
+        self.name = f"{user}-{uuid.uuid4().hex[:6]}"
+        self.client = make_client(self.url, user,
+                                  password if password is not None else inst.password(user),
+                                  client_id=self.name, cafile=cafile or inst.broker.cafile)
+        self.client.on_message = self._on_message
+        self.status: dict[str, dict] = {}
+        self.status_seen = threading.Event()
+        self._acks: dict[str, str] = {}
+        self._waiting: dict[str, threading.Event] = {}
+        self._lock = threading.Lock()
+        self._n = 0
+
+    def connect(self, timeout_s: float = 5.0) -> FleetClient:
+        connect(self.client, timeout_s)
+        self.client.subscribe([(f"{self.root}/belt/+/ack", 1),
+                               (f"{self.root}/belt/+/status", 1)])
+        return self
+
+    def close(self) -> None:
+        self.client.disconnect()
+        self.client.loop_stop()
+
+    def __enter__(self) -> FleetClient:
+        return self.connect()
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def _on_message(self, client, userdata, msg) -> None:
+        try:
+            belt, leaf = tp.belt_of(msg.topic, self.root)
+        except ValueError:
+            return
+        if leaf == "status":
+            try:
+                self.status[belt] = json.loads(msg.payload)
+                self.status_seen.set()
+            except ValueError:
+                self.status[belt] = {"online": False, "reason": "unreadable status"}
+        elif leaf == "ack":
+            req, _, reply = msg.payload.decode("ascii", "replace").partition(" ")
+            with self._lock:
+                if req in self._waiting:
+                    self._acks[req] = reply
+                    self._waiting[req].set()
+
+    def _next_req(self) -> str:
+        with self._lock:
+            self._n += 1
+            return f"{self.name}:{self._n}"
+
+    def send(self, belt: str, fields: tuple, leaf: str = "cmd") -> tuple[str, threading.Event]:
+        """Publish one command line (QoS 1); returns its request id and the ack's event."""
+        req = self._next_req()
+        ev = threading.Event()
+        with self._lock:
+            self._waiting[req] = ev
+        self.client.publish(tp.topic(belt, leaf, self.root), tp.encode_command(req, *fields), 1)
+        return req, ev
+
+    def result(self, req: str, ev: threading.Event, timeout_s: float) -> str | None:
+        ok = ev.wait(timeout_s)
+        with self._lock:
+            self._waiting.pop(req, None)
+            return self._acks.pop(req, None) if ok else None
+
+    def command(self, belt: str, *fields, timeout_s: float = 5.0, leaf: str = "cmd") -> str:
+        """One command, its ack's reply line; ``TimeoutError`` without an ack."""
+        req, ev = self.send(belt, fields, leaf)
+        reply = self.result(req, ev, timeout_s)
+        if reply is None:
+            raise TimeoutError(f"belt {belt}: no ack for {fields[0]} within {timeout_s:g} s")
+        return reply
+
+    def broadcast(self, belts: list[str], *fields, timeout_s: float = 5.0) -> list[Result]:
+        """The same command to several belts at once; one result per belt."""
+        sent = [(b, *self.send(b, fields)) for b in belts]
+        out = []
+        for b, req, ev in sent:
+            reply = self.result(req, ev, timeout_s)
+            out.append(Result(b, reply is not None and reply.startswith("OK"),
+                              reply or f"no ack within {timeout_s:g} s (offline?)"))
+        return out
+
+    def home(self, belts: list[str], timeout_s: float = 60.0) -> list[Result]:
+        """HOME each belt, then wait until each reports IDLE (homed) or the timeout."""
+        first = {r.belt: r for r in self.broadcast(belts, "HOME")}
+        out, deadline = [], time.monotonic() + timeout_s
+        for b in belts:
+            if not first[b].ok:
+                out.append(first[b])
+                continue
+            state = "HOMING"
+            while time.monotonic() < deadline:
+                st = self.command(b, "STATUS")
+                state = dict(f.split("=", 1) for f in st.split("*")[0].split()[2:]
+                             if "=" in f).get("state", "?")
+                if state != "HOMING":
+                    break
+                time.sleep(0.2)
+            out.append(Result(b, state == "IDLE", f"state {state}"))
+        return out
+
+    def upload(self, shaper, belt: str, timeout_s: float = 5.0) -> Result:
+        """The serial upload line by line, each acknowledged; then the board's STATUS must
+        report the shaper's CRC and length."""
+        for text in upload_lines(shaper.taps, shaper.ts_s):
+            fields = tuple(text.decode("ascii").rstrip("\n").split("*")[0].split(" "))
+            try:
+                reply = self.command(belt, *fields, timeout_s=timeout_s)
+            except TimeoutError as e:
+                return Result(belt, False, str(e))
+            if not reply.startswith("OK"):
+                return Result(belt, False, f"{fields[0]} refused: {reply.split('*')[0]}")
+        st = self.command(belt, "STATUS", timeout_s=timeout_s)
+        kv = dict(f.split("=", 1) for f in st.split("*")[0].split()[2:] if "=" in f)
+        crc = crc32_of_taps(shaper.taps)
+        if int(kv.get("crc", "0"), 16) != crc or int(kv.get("taps", -1)) != shaper.n:
+            return Result(belt, False, f"not verified: board has crc {kv.get('crc')} and "
+                                       f"{kv.get('taps')} taps, expected {crc:08x}, {shaper.n}")
+        return Result(belt, True, f"verified crc32 {crc:08x}, {shaper.n} taps")
