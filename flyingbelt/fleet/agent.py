@@ -159,6 +159,8 @@ class BeltAgent:
                 self._queue(req, fields[0], rest)
         except tp.PayloadError as e:
             self._refuse(leaf, msg.payload, e)
+        except Exception as e:  # never let one payload kill paho's network thread
+            self._refuse(leaf, msg.payload, tp.PayloadError(tp.E_PAYLOAD, f"unreadable: {e!r}"))
 
     def _on_target(self, t: tp.Target) -> None:
         now = time.time()
@@ -254,6 +256,10 @@ class BeltAgent:
             except DeviceError as e:
                 log.warning("belt %s: board lost: %s", self.belt.id, e)
                 self._publish_status()
+            except Exception:  # a bug must not leave the belt without its agent
+                log.exception("belt %s: unexpected error; the link is reopened", self.belt.id)
+                self.board.close()
+                time.sleep(0.1)
 
     def _do_target(self, t: tp.Target) -> None:
         if not self._ensure_board():
