@@ -13,6 +13,7 @@ from flyingbelt.fleet.mqtt import connect, make_client
 from flyingbelt.fleet.sim import SimFleet, grid_installation
 from flyingbelt.shaping import default_shaper
 
+
 def board_state(c, belt):
     line = c.command(belt, "STATUS")
     kv = dict(f.split("=", 1) for f in line.split("*")[0].split()[2:] if "=" in f)
