@@ -10,9 +10,9 @@ from __future__ import annotations
 import argparse
 import sys
 
-from flyingbelt.cli import design, device, identify, model, reproduce, track
+from flyingbelt.cli import design, device, fleet, identify, model, reproduce, track
 
-GROUPS = (reproduce, model, design, identify, device, track)
+GROUPS = (reproduce, model, design, identify, device, track, fleet)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -29,6 +29,7 @@ from flyingbelt.fleet.ota import OTA_COMMANDS, SimulatedOtaStore
 log = logging.getLogger("flyingbelt.agent")
 
 MAX_AGE_S = 0.25        # a target older than this (after the clock offset) is stale
+QUEUE_TARGETS = 4       # targets waiting for the board; a fifth replaces the oldest
 STATUS_PERIOD_S = 1.0
 UPLOAD_IDLE_S = 10.0    # an upload owner silent this long loses the upload
 UPLOAD = ("UB", "UC", "UE")
@@ -84,7 +85,7 @@ class BeltAgent:
         self.client = None
         self.connected = threading.Event()
         self._cv = threading.Condition()
-        self._target: tp.Target | None = None
+        self._targets: collections.deque[tuple[tp.Target, float]] = collections.deque()
         self._commands: collections.deque[tuple[str, str, str]] = collections.deque()
         self._last_t_us = 0
         self._offset = ClockOffset()
@@ -128,9 +129,8 @@ class BeltAgent:
     def _on_disconnect(self, client, userdata, flags, reason, props=None) -> None:
         self.connected.clear()
         with self._cv:  # nothing received before the outage is sent after it
-            if self._target is not None:
-                self.count.stale += 1
-            self._target = None
+            self.count.stale += len(self._targets)
+            self._targets.clear()
         log.warning("belt %s: broker connection lost (%s); reconnecting", self.belt.id, reason)
 
     def _refuse(self, leaf: str, payload: bytes, err: tp.PayloadError) -> None:
@@ -176,9 +176,10 @@ class BeltAgent:
                 self.count.stale += 1
                 return
             self._last_t_us = t.t_us
-            if self._target is not None:
+            if len(self._targets) >= QUEUE_TARGETS:
+                self._targets.popleft()
                 self.count.superseded += 1
-            self._target = t
+            self._targets.append((t, time.monotonic() - (delta - offset)))
             self._cv.notify()
 
     def _queue(self, req: str, name: str, text: str) -> None:
@@ -237,17 +238,17 @@ class BeltAgent:
         next_status = time.monotonic() + STATUS_PERIOD_S
         while not self._stop.is_set():
             with self._cv:
-                if not self._commands and self._target is None:
+                if not self._commands and not self._targets:
                     self._cv.wait(timeout=max(0.0, min(0.2, next_status - time.monotonic())))
                 cmd = self._commands.popleft() if self._commands else None
                 target = None
-                if cmd is None and self._target is not None:
-                    target, self._target = self._target, None
+                if cmd is None and self._targets:
+                    target = self._targets.popleft()
             try:
                 if cmd is not None:
                     self._do_command(*cmd)
                 elif target is not None:
-                    self._do_target(target)
+                    self._do_target(*target)
                 if time.monotonic() >= next_status:
                     next_status = time.monotonic() + STATUS_PERIOD_S
                     if self._ensure_board():
@@ -261,9 +262,10 @@ class BeltAgent:
                 self.board.close()
                 time.sleep(0.1)
 
-    def _do_target(self, t: tp.Target) -> None:
-        if not self._ensure_board():
-            self.count.stale += 1
+    def _do_target(self, t: tp.Target, sent_mono: float) -> None:
+        """``sent_mono``: when it was sent, on this computer's monotonic clock (estimated)."""
+        if time.monotonic() - sent_mono > MAX_AGE_S or not self._ensure_board():
+            self.count.stale += 1  # waited too long (a slow or reconnecting board)
             return
         reply = self.board.exchange(t.line)
         if reply.startswith("OK T"):

@@ -25,14 +25,19 @@ class Result:
 
 class FleetClient:
     def __init__(self, inst: Installation, user: str = "coordinator", password: str | None = None,
-                 url: str | None = None, cafile: str = "") -> None:
+                 url: str | None = None, cafile: str = "",
+                 coordinator_status: bool = False) -> None:
         self.inst = inst
         self.root = inst.broker.root
         self.url = url or inst.broker.url
         self.name = f"{user}-{uuid.uuid4().hex[:6]}"
+        self.coordinator_topic = f"{self.root}/coordinator/status" if coordinator_status else ""
+        will = (self.coordinator_topic, json.dumps({"online": False}).encode()) \
+            if coordinator_status else None
         self.client = make_client(self.url, user,
                                   password if password is not None else inst.password(user),
-                                  client_id=self.name, cafile=cafile or inst.broker.cafile)
+                                  client_id=self.name, cafile=cafile or inst.broker.cafile,
+                                  will=will)
         self.client.on_message = self._on_message
         self.status: dict[str, dict] = {}
         self.status_seen = threading.Event()
@@ -45,9 +50,16 @@ class FleetClient:
         connect(self.client, timeout_s)
         self.client.subscribe([(f"{self.root}/belt/+/ack", 1),
                                (f"{self.root}/belt/+/status", 1)])
+        if self.coordinator_topic:
+            doc = {"online": True, "name": self.name, "t": round(time.time(), 3)}
+            self.client.publish(self.coordinator_topic, json.dumps(doc), 1, retain=True)
         return self
 
     def close(self) -> None:
+        if self.coordinator_topic:
+            doc = {"online": False, "reason": "coordinator stopped"}
+            self.client.publish(self.coordinator_topic, json.dumps(doc), 1,
+                                retain=True).wait_for_publish(2)
         self.client.disconnect()
         self.client.loop_stop()
 
@@ -135,6 +147,11 @@ class FleetClient:
     def upload(self, shaper, belt: str, timeout_s: float = 5.0) -> Result:
         """The serial upload line by line, each acknowledged; then the board's STATUS must
         report the shaper's CRC and length."""
+        st = self.status.get(belt)
+        if self.status_seen.is_set() and st is None:
+            return Result(belt, False, "offline (never seen on the broker)")
+        if st is not None and not (st.get("online") and st.get("board", True)):
+            return Result(belt, False, f"offline ({st.get('reason', 'its board does not answer')})")
         for text in upload_lines(shaper.taps, shaper.ts_s):
             fields = tuple(text.decode("ascii").rstrip("\n").split("*")[0].split(" "))
             try:
