@@ -36,12 +36,13 @@ UPLOAD = ("UB", "UC", "UE")
 
 
 class ClockOffset:
-    """The smallest (receive − send) time of the last 30 s, in 1 s buckets: the clock offset
-    between sender and agent plus the fastest delivery (clocks need not be synchronised)."""
+    """The smallest (receive − send) time over the last 30 seconds that had traffic, in 1 s
+    buckets: the clock offset between sender and agent plus the fastest delivery (clocks need
+    not be synchronised). Kept across outages: what arrives late after a reconnect is judged
+    against the offset measured before it."""
 
     def __init__(self, window_s: int = 30) -> None:
-        self.buckets: collections.deque[tuple[int, float]] = collections.deque()
-        self.window_s = window_s
+        self.buckets: collections.deque[tuple[int, float]] = collections.deque(maxlen=window_s)
 
     def update(self, now_s: float, delta_s: float) -> float:
         sec = int(now_s)
@@ -50,8 +51,6 @@ class ClockOffset:
                 self.buckets[-1] = (sec, delta_s)
         else:
             self.buckets.append((sec, delta_s))
-        while self.buckets[0][0] <= sec - self.window_s:
-            self.buckets.popleft()
         return min(d for _, d in self.buckets)
 
     def reset(self) -> None:
@@ -67,8 +66,12 @@ class Counters:
     board_errors: int = 0     # ERR replies of the board to forwarded lines
     broker_reconnects: int = 0
     board_reconnects: int = 0
-    latencies_s: collections.deque = field(  # sender → the board's OK T [s], the latest
+    acks: collections.deque = field(  # (sent, the board's OK T) [s, UNIX time], the latest
         default_factory=lambda: collections.deque(maxlen=500_000))
+
+    @property
+    def latencies_s(self) -> list[float]:
+        return [b - a for a, b in self.acks]
 
 
 class BeltAgent:
@@ -88,6 +91,7 @@ class BeltAgent:
         self._targets: collections.deque[tuple[tp.Target, float]] = collections.deque()
         self._commands: collections.deque[tuple[str, str, str]] = collections.deque()
         self._last_t_us = 0
+        self._behind_since: float | None = None
         self._offset = ClockOffset()
         self._upload_owner: tuple[str, float] | None = None
         self._status: dict[str, str] = {}
@@ -122,7 +126,6 @@ class BeltAgent:
         self.count.broker_reconnects += 1  # connections so far; reported minus the first
         client.subscribe([(self.topic("target"), 0), (self.topic("cmd"), 1),
                           (self.topic("ota"), 1)])
-        self._offset.reset()
         self.connected.set()
         self._publish_status()
 
@@ -166,11 +169,18 @@ class BeltAgent:
         now = time.time()
         delta = now - t.t_us * 1e-6
         with self._cv:
-            if t.t_us <= self._last_t_us and self._last_t_us - t.t_us < 1_000_000:
-                self.count.stale += 1  # out of order, or a duplicate
-                return
-            if t.t_us < self._last_t_us:
-                self._offset.reset()   # the sender's clock stepped back: a new sender
+            if t.t_us <= self._last_t_us:  # out of order, a duplicate, a replay
+                self.count.stale += 1
+                if self._behind_since is None:
+                    self._behind_since = now
+                if now - self._behind_since < 2 * self.silence_s:
+                    return
+                # only "old" frames for twice the silence (the belt idled meanwhile): the
+                # sender's clock stepped back; start again from its new time
+                log.warning("belt %s: the sender's clock went back %.1f s; following it",
+                            self.belt.id, (self._last_t_us - t.t_us) * 1e-6)
+                self._offset.reset()
+            self._behind_since = None
             offset = self._offset.update(now, delta)
             if delta - offset > MAX_AGE_S:
                 self.count.stale += 1
@@ -272,7 +282,7 @@ class BeltAgent:
             self.count.forwarded += 1
             self._homed = True
             if self.keep_latencies:
-                self.count.latencies_s.append(time.time() - t.t_us * 1e-6)
+                self.count.acks.append((t.t_us * 1e-6, time.time()))
         else:
             self.count.board_errors += 1
 
@@ -312,6 +322,11 @@ class BeltAgent:
                 if name == "HOME":
                     self._homed = self._status.get("state") in ("IDLE", "RUN")
             self._publish_status()
+
+    @property
+    def board_status(self) -> dict[str, str]:
+        """The board's latest STATUS fields (polled every second, broker or not)."""
+        return dict(self._status)
 
     def status_doc(self) -> dict:
         st, c = self._status, self.count
