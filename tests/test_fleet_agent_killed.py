@@ -1,0 +1,76 @@
+"""An agent killed (SIGKILL): the broker's last will shows its belt offline, its board returns
+to the idle angle by itself after the silence timeout; the other belt carries on."""
+
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+
+from flyingbelt.device import BeltClient
+from flyingbelt.fleet.coordinator import TargetStreamer
+from flyingbelt.fleet.sim import SimFleet
+from flyingbelt.params import REPO_ROOT
+
+
+def wait_for(pred, timeout_s, step_s=0.05):
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if pred():
+            return True
+        time.sleep(step_s)
+    return pred()
+
+
+def start_agent(fleet, belt):
+    env = {**os.environ, "FLYINGBELT_SECRETS": str(fleet.dir / "secrets.toml"),
+           "PYTHONPATH": str(REPO_ROOT)}
+    return subprocess.Popen(
+        [sys.executable, "-c", "from flyingbelt.cli import main; main()", "agent",
+         "--belt", belt, "--port", fleet.boards[belt].port, "--broker", fleet.url,
+         "--silence", "1.0"],
+        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def test_killed_agent_goes_offline_and_its_belt_idles(tmp_path):
+    with SimFleet(2, directory=tmp_path, silence_s=1.0, agents=False) as fleet:
+        procs = {b: start_agent(fleet, b) for b in ("1", "2")}
+        try:
+            coord = fleet.client().connect()
+            assert wait_for(lambda: all(coord.status.get(b, {}).get("online")
+                                        for b in procs), 15)
+            assert all(r.ok for r in coord.home(list(procs), timeout_s=40))
+            streamer = TargetStreamer(coord.client, list(procs)).start()
+            streamer.set("1", math.radians(60.0))
+            streamer.set("2", math.radians(-50.0))
+            assert wait_for(lambda: all(coord.status[b].get("state") == "RUN"
+                                        for b in procs), 5)
+
+            procs["1"].send_signal(signal.SIGKILL)
+            procs["1"].wait()
+            t_kill = time.monotonic()
+            assert wait_for(lambda: coord.status["1"].get("online") is False, 5)
+            offline_after_s = time.monotonic() - t_kill
+            assert coord.status["1"].get("reason") == "agent lost"  # the broker's last will
+            assert offline_after_s < 4.0  # keep-alive 2 s × 1.5
+
+            # the board, on its own: no target for 1 s → the idle angle (0°) through its shaper
+            time.sleep(1.5)
+            with BeltClient(fleet.boards["1"].port) as board:
+                st = board.status()
+                assert st["state"] == "IDLE"
+                assert int(st["target"]) == 0
+                moved_from = int(st["pos"])
+                assert wait_for(lambda: abs(int(board.status()["pos"])) < abs(moved_from)
+                                or int(board.status()["pos"]) == 0, 3)
+            # belt 2 was not disturbed
+            assert coord.status["2"]["online"] is True
+            assert coord.status["2"]["state"] == "RUN"
+            streamer.stop()
+            coord.close()
+        finally:
+            for p in procs.values():
+                if p.poll() is None:
+                    p.terminate()
+                    p.wait(5)
