@@ -246,6 +246,7 @@ class BeltAgent:
 
     def _run(self) -> None:
         next_status = time.monotonic() + STATUS_PERIOD_S
+        self._ensure_board()
         while not self._stop.is_set():
             with self._cv:
                 if not self._commands and not self._targets:

@@ -150,8 +150,8 @@ class FleetClient:
         st = self.status.get(belt)
         if self.status_seen.is_set() and st is None:
             return Result(belt, False, "offline (never seen on the broker)")
-        if st is not None and not (st.get("online") and st.get("board", True)):
-            return Result(belt, False, f"offline ({st.get('reason', 'its board does not answer')})")
+        if st is not None and not st.get("online"):  # (a missing board answers ERR 23 itself)
+            return Result(belt, False, f"offline ({st.get('reason', 'agent offline')})")
         for text in upload_lines(shaper.taps, shaper.ts_s):
             fields = tuple(text.decode("ascii").rstrip("\n").split("*")[0].split(" "))
             try:

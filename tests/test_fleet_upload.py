@@ -1,0 +1,64 @@
+"""``fleet upload``/``status``/``stop``: per-belt verification by the board's own CRC, a summary
+naming the belt that failed, one upload at a time per board."""
+
+import json
+
+import numpy as np
+
+from flyingbelt.cli import main
+from flyingbelt.fleet.sim import SimFleet
+from flyingbelt.shaping.coeffs import crc32_of_taps, save_xml
+from flyingbelt.shaping.shaper import Shaper
+
+
+def installation_toml(fleet, path):
+    lines = ["[broker]", 'host = "127.0.0.1"', f"port = {fleet.files.port}",
+             f'secrets = "{fleet.dir / "secrets.toml"}"', "[fleet]", "silence_s = 2.0"]
+    for b in fleet.inst.belts:
+        lines += ["[[belt]]", f'id = "{b.id}"', f"x_m = {b.x_m}", f"y_m = {b.y_m}"]
+    path.write_text("\n".join(lines) + "\n")
+    return str(path)
+
+
+def test_upload_verifies_each_belt_and_names_the_failure(tmp_path, capsys):
+    taps = np.hanning(90)[1:-1]
+    shaper = Shaper(taps / taps.sum(), 0.01, kind="file")
+    xml = tmp_path / "shaper.xml"
+    save_xml(shaper, xml)
+    with SimFleet(3, lockstep=True, directory=tmp_path / "fleet") as fleet:
+        inst_file = installation_toml(fleet, tmp_path / "installation.toml")
+        fleet.boards["3"].stop()  # belt 3's board is unplugged
+        rc = main(["fleet", "upload", str(xml), "--belts", "all", "--installation", inst_file])
+        out = capsys.readouterr().out
+        assert rc == 1
+        assert "2/3 belts succeeded; failed: 3" in out
+        crc = crc32_of_taps(Shaper(taps / taps.sum(), 0.01).taps)
+        with fleet.client() as c:
+            for b in ("1", "2"):  # the board's own STATUS, not the tool's word
+                st = c.command(b, "STATUS")
+                assert f"crc={crc:08x}" in st and f"taps={shaper.n}" in st
+        rc = main(["fleet", "status", "--installation", inst_file, "--json"])
+        status = json.loads(capsys.readouterr().out)
+        assert status["1"]["crc"] == f"{crc:08x}" and status["1"]["taps"] == shaper.n
+        assert status["3"]["online"] is True and status["3"]["board"] is False
+        main(["fleet", "status", "--installation", inst_file])
+        table = capsys.readouterr().out
+        assert "no board" in table and "2/3 belts online" in table
+
+
+def test_a_second_uploader_is_refused_while_an_upload_is_open(tmp_path):
+    shaper = Shaper(np.full(40, 1 / 40), 0.01, kind="file")
+    fleet = SimFleet(1, lockstep=True, directory=tmp_path)
+    with fleet, fleet.client() as a, fleet.client() as b:
+        before = a.command("1", "STATUS")
+        assert a.command("1", "UB", shaper.n, f"{crc32_of_taps(shaper.taps):08x}",
+                         10000).startswith("OK UB")
+        reply = b.command("1", "UB", 16, "00000000", 10000)
+        assert reply.startswith("ERR 25 UPLOAD_OWNER")
+        result = b.upload(shaper, "1")
+        assert not result.ok and "UPLOAD_OWNER" in result.detail
+        assert a.upload(shaper, "1").ok  # the owner may start again and finish
+        after = a.command("1", "STATUS")
+        assert before != after and f"taps={shaper.n}" in after
+        stop = a.broadcast(["1"], "STOP")
+        assert stop[0].ok and "STOPPED" in a.command("1", "STATUS")
