@@ -237,7 +237,7 @@ class BeltAgent:
             log.info("belt %s: board on %s: %s", self.belt.id, self.port, self._status.get("fw"))
             self._publish_status()
             return True
-        except (DeviceError, OSError) as e:
+        except (DeviceError, OSError, ValueError) as e:
             self.board.close()
             self._next_open = time.monotonic() + self._open_delay
             self._open_delay = min(2.0 * self._open_delay, 2.0)  # back-off

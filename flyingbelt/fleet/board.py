@@ -24,7 +24,13 @@ class BoardLink:
     def open(self) -> list[str]:
         self.close()
         client = BeltClient(self.port, timeout_s=self.timeout_s, reconnect_s=0.0)
-        client.open()
+        try:
+            client.open()
+        except DeviceError:
+            raise
+        except Exception as e:  # termios.error, SerialException, a reply that is not one
+            client.close()
+            raise DeviceError(f"cannot open {self.port}: {e}") from None
         self.client = client
         return client.info
 
