@@ -148,7 +148,7 @@ class BrokerFiles:
 
 def write_broker(inst: Installation, directory: str | Path, port: int | None = None,
                  production: bool = False, host: str = "127.0.0.1",
-                 secrets_file: Path | None = None) -> BrokerFiles:
+                 secrets_file: Path | None = None, bind: str | None = None) -> BrokerFiles:
     """Everything mosquitto needs in ``directory``. ``production``: TLS on ``host`` with
     openssl-made certificates, persistence, listening on every interface (port 8883)."""
     d = Path(directory)
@@ -159,8 +159,8 @@ def write_broker(inst: Installation, directory: str | Path, port: int | None = N
     tls = make_certificates(d, host) if production else None
     port = port or (8883 if production else inst.broker.port)
     conf = d / "mosquitto.conf"
-    atomic_write_text(conf, config_text(d, port, "0.0.0.0" if production else "127.0.0.1",
-                                        tls, persistence=production))
+    bind = bind or ("0.0.0.0" if production else "127.0.0.1")
+    atomic_write_text(conf, config_text(d, port, bind, tls, persistence=production))
     return BrokerFiles(d, conf, secrets_file, port, users, tls)
 
 
