@@ -80,7 +80,8 @@ def cmd_agent(args) -> int:
         for b in boards:
             b.stop()
         if args.stats:
-            doc = {a.belt.id: {**a.status_doc(), "latency": _percentiles(a.count.latencies_s)}
+            doc = {a.belt.id: {**a.status_doc(), "latency": _percentiles(a.count.latencies_s),
+                               "latencies_ms": [round(x * 1e3, 3) for x in a.count.latencies_s]}
                    for a in agents}
             Path(args.stats).write_text(json.dumps(doc, indent=1))
     return 0
@@ -272,7 +273,8 @@ def register(sub) -> None:
     _common(p)
     p.add_argument("--belt", action="append", required=True, help="belt id (repeatable)")
     p.add_argument("--port", action="append", required=True,
-                   help="its serial port, or 'virtual' (one per --belt)")
+                   help="its serial port, 'virtual' (a virtual board) or 'loopback' (a "
+                   "stand-in that only answers, for scale tests); one per --belt")
     p.add_argument("--silence", type=float, help="idle after this many seconds without "
                    "targets [s] (default: the installation's silence_s)")
     p.add_argument("--ota-dir", help="serve the simulated OTA store in this folder")

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from flyingbelt.device import DeviceError
 from flyingbelt.fleet import topics as tp
-from flyingbelt.fleet.board import BoardLink
+from flyingbelt.fleet.board import BoardLink, LoopbackBoard
 from flyingbelt.fleet.installation import Belt
 from flyingbelt.fleet.mqtt import make_client, start
 from flyingbelt.fleet.ota import OTA_COMMANDS, SimulatedOtaStore
@@ -80,7 +80,7 @@ class BeltAgent:
                  timeout_s: float = 1.0, keep_latencies: bool = True) -> None:
         self.belt, self.port, self.password = belt, port, password
         self.silence_s, self.root = silence_s, root
-        self.board = BoardLink(port, timeout_s)
+        self.board = LoopbackBoard() if port == "loopback" else BoardLink(port, timeout_s)
         self.ota = SimulatedOtaStore(ota_dir) if ota_dir is not None else None
         self.count = Counters()
         self.keep_latencies = keep_latencies

@@ -70,3 +70,43 @@ class BoardLink:
 
     def status(self) -> dict[str, str]:
         return status_fields(decode(self.exchange("STATUS").encode() + b"\n"))
+
+
+class LoopbackBoard:
+    """A stand-in board for scale tests (port ``loopback``): it answers ``T``, ``STATUS``,
+    ``IDLE``, ``HOME`` and ``STOP`` at once, counting frames and gaps like the firmware; no
+    motion, no shaper. It measures what the fleet costs without the boards."""
+
+    def __init__(self) -> None:
+        self.port, self.is_open, self.skipped = "loopback", False, 0
+        self.frames = self.gaps = self.last_seq = 0
+        self.state = "STOPPED"
+
+    def open(self) -> list[str]:
+        self.is_open = True
+        return ["1", "flyingbelt", "loopback"]
+
+    def close(self) -> None:
+        self.is_open = False
+
+    def exchange(self, line: str) -> str:
+        from flyingbelt.fleet.topics import line as make_line
+
+        fields = line.split("*", 1)[0].split(" ")
+        cmd = fields[0]
+        if cmd == "T":
+            seq = int(fields[1])
+            if self.frames and seq != self.last_seq + 1:
+                self.gaps += seq - self.last_seq - 1 if seq > self.last_seq else 1
+            self.frames, self.last_seq, self.state = self.frames + 1, seq, "RUN"
+            return make_line("OK", "T", seq)
+        if cmd == "STATUS":
+            return make_line("OK", "STATUS", "fw=loopback", f"state={self.state}", "pos=0",
+                             "target=0", "taps=1", "crc=00000000", f"frames={self.frames}",
+                             f"gaps={self.gaps}", "errors=0")
+        if cmd == "HOME":
+            self.state = "IDLE"
+        return make_line("OK", *fields[:1])
+
+    def status(self) -> dict[str, str]:
+        return status_fields(decode(self.exchange("STATUS").encode() + b"\n"))
