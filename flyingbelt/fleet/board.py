@@ -4,6 +4,7 @@ verbatim (so that MQTT carries the board's own reply)."""
 from __future__ import annotations
 
 import contextlib
+import time
 
 import serial
 
@@ -16,6 +17,7 @@ class BoardLink:
         self.port, self.timeout_s = port, timeout_s
         self.client: BeltClient | None = None
         self.skipped = 0  # lines that were not the reply to what we sent
+        self._buf = bytearray()
 
     @property
     def is_open(self) -> bool:
@@ -23,6 +25,7 @@ class BoardLink:
 
     def open(self) -> list[str]:
         self.close()
+        self._buf = bytearray()
         client = BeltClient(self.port, timeout_s=self.timeout_s, reconnect_s=0.0)
         try:
             client.open()
@@ -51,8 +54,8 @@ class BoardLink:
         try:
             ser.write(line.encode("ascii") + b"\n")
             for _ in range(10):
-                raw = ser.readline()
-                if not raw.endswith(b"\n"):
+                raw = self._readline(ser)
+                if raw is None:
                     break
                 try:
                     reply = decode(raw)
@@ -67,6 +70,19 @@ class BoardLink:
             raise DeviceError(f"{self.port}: {e}") from None
         self.close()
         raise DeviceError(f"no reply to {command} from {self.port} within {self.timeout_s:g} s")
+
+    def _readline(self, ser) -> bytes | None:
+        """One line, read in as few system calls as the bytes arrive in (pyserial's readline
+        reads byte by byte); None after the timeout."""
+        deadline = time.monotonic() + self.timeout_s
+        while b"\n" not in self._buf:
+            if time.monotonic() > deadline:
+                self._buf.clear()
+                return None
+            self._buf += ser.read(max(1, ser.in_waiting))
+        raw, _, rest = bytes(self._buf).partition(b"\n")
+        self._buf = bytearray(rest)
+        return raw + b"\n"
 
     def status(self) -> dict[str, str]:
         return status_fields(decode(self.exchange("STATUS").encode() + b"\n"))
