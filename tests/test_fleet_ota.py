@@ -84,8 +84,10 @@ def test_ota_through_the_agent(tmp_path):
         forged = ota_lines(IMAGE, "6.6.6", sha256="0" * 64)
         replies = [c.command("1", *x.split("*")[0].split(" "), leaf="ota") for x in forged]
         assert replies[-1].startswith("ERR 26 SHA")
-        for x in ota_lines(IMAGE, "2.0.0"):
-            assert c.command("1", *x.split("*")[0].split(" "), leaf="ota").startswith("OK")
-        assert c.command("1", "OR", leaf="ota").startswith("OK OR 1 2.0.0")
-        assert c.command("1", "OV", leaf="ota").startswith("OK OV")
+        assert fleet.agent.belts[0].status_doc()["image"] == "factory"
+        result = c.update_firmware("1", IMAGE, "2.0.0")
+        assert result.ok, result.detail
+        assert fleet.agent.belts[0].status_doc()["image"] == "2.0.0"
+        bad = c.update_firmware("1", b"\x00" * 300, "3.0.0")  # no firmware: rolled back
+        assert not bad.ok and "did not start" in bad.detail
         assert fleet.agent.belts[0].status_doc()["image"] == "2.0.0"

@@ -246,6 +246,17 @@ def cmd_upload(args) -> int:
     return _summary(results, f"upload of {args.xml} ({shaper.n} taps)")
 
 
+def cmd_update_firmware(args) -> int:
+    from concurrent.futures import ThreadPoolExecutor
+
+    image = Path(args.image).read_bytes()
+    inst, c = _client(args, "coordinator")
+    belts = [b.id for b in inst.select(args.belts)]
+    with c, ThreadPoolExecutor(max_workers=8) as pool:
+        results = list(pool.map(lambda b: c.update_firmware(b, image, args.version), belts))
+    return _summary(results, f"firmware {args.version} ({len(image)} bytes)")
+
+
 def cmd_home(args) -> int:
     inst, c = _client(args, "coordinator")
     with c:
@@ -316,6 +327,12 @@ def register(sub) -> None:
     _common(p, belts=True)
     p.add_argument("xml", help="a coefficient file from `flyingbelt design -o`")
     p.set_defaults(func=cmd_upload)
+    p = fs.add_parser("update-firmware", help="over-the-air update (boards that implement "
+                      "it: for now the simulated store of virtual boards)")
+    _common(p, belts=True)
+    p.add_argument("image", help="firmware image file")
+    p.add_argument("--version", required=True, help="its version (≤ 16 characters)")
+    p.set_defaults(func=cmd_update_firmware)
     p = fs.add_parser("home", help="home belts on their hall sensors")
     _common(p, belts=True)
     p.set_defaults(func=cmd_home)

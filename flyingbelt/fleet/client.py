@@ -167,3 +167,35 @@ class FleetClient:
             return Result(belt, False, f"not verified: board has crc {kv.get('crc')} and "
                                        f"{kv.get('taps')} taps, expected {crc:08x}, {shaper.n}")
         return Result(belt, True, f"verified crc32 {crc:08x}, {shaper.n} taps")
+
+    def update_firmware(self, belt: str, image: bytes, version: str, window: int = 8,
+                        timeout_s: float = 5.0) -> Result:
+        """Over the air (firmware/MQTT.md): OB, the chunks with up to ``window`` in flight, OE
+        (the board checks the SHA-256), OR (trial boot), then OV once the trial runs."""
+        from collections import deque
+
+        from flyingbelt.fleet.ota import ota_lines
+
+        def fields(text: str) -> tuple:
+            return tuple(text.split("*")[0].split(" "))
+
+        lines = ota_lines(image, version)
+        inflight: deque = deque()
+        try:
+            for k, text in enumerate(lines):
+                inflight.append((fields(text)[0], *self.send(belt, fields(text), "ota")))
+                last = k == len(lines) - 1
+                while inflight and (len(inflight) >= window or last or k == 0):
+                    name, req, ev = inflight.popleft()
+                    reply = self.result(req, ev, timeout_s)
+                    if reply is None or not reply.startswith("OK"):
+                        return Result(belt, False, f"{name}: {reply or 'no ack'}".split("*")[0])
+            boot = self.command(belt, "OR", timeout_s=timeout_s, leaf="ota")
+            if not boot.startswith("OK") or "rolled_back" in boot:
+                return Result(belt, False, f"the new image did not start: {boot.split('*')[0]}")
+            ok = self.command(belt, "OV", timeout_s=timeout_s, leaf="ota")
+        except TimeoutError as e:
+            return Result(belt, False, str(e))
+        if not ok.startswith("OK"):
+            return Result(belt, False, ok.split("*")[0])
+        return Result(belt, True, f"running {version}, validated ({len(image)} bytes)")
