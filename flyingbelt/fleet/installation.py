@@ -29,7 +29,12 @@ class Belt:
     home_rad: float        # the belt's home (0°) direction in the floor frame
     idle_rad: float = 0.0  # the angle it returns to with nobody around (from home)
     port: str = "virtual"  # the board's serial port on its agent's computer
-    user: str = ""         # broker user of its agent
+    user: str = ""         # broker user of its agent (default belt-<id>)
+
+    def __post_init__(self) -> None:
+        check_belt_id(self.id)
+        if not self.user:
+            object.__setattr__(self, "user", f"belt-{self.id}")
 
     def angle_to(self, x_m: float, y_m: float) -> float:
         """The belt angle [rad] (from home, counter-clockwise) that faces floor point (x, y)."""

@@ -1,0 +1,57 @@
+"""Each belt faces its own nearest visitor, in its own home frame: the policies against an
+independent computation, and the whole chain coordinator → broker → agent → board."""
+
+import math
+import time
+
+import numpy as np
+
+from flyingbelt.fleet.coordinator import BeltPolicies, TargetStreamer
+from flyingbelt.fleet.fusion import Visitor
+from flyingbelt.fleet.installation import Belt, Installation
+from flyingbelt.fleet.sim import SimFleet
+
+
+def belts():
+    return (Belt("1", 0.0, 0.0, 0.0), Belt("2", 3.0, 0.0, math.radians(90.0)),
+            Belt("3", 1.5, 2.0, math.radians(-135.0)))
+
+
+def test_each_belt_gets_the_angle_of_its_own_nearest_visitor():
+    rng = np.random.default_rng(7)
+    inst = Installation(belts(), ())
+    pol = BeltPolicies(inst, threshold_rad=0.0)
+    bx = np.array([b.x_m for b in inst.belts])
+    by = np.array([b.y_m for b in inst.belts])
+    home = np.array([b.home_rad for b in inst.belts])
+    for k in range(200):
+        pts = rng.uniform(-2, 5, (rng.integers(1, 5), 2))
+        targets = pol.update(0.1 * k, [Visitor(i, x, y, 0.1 * k) for i, (x, y) in
+                                       enumerate(pts)])
+        d = np.hypot(pts[None, :, 0] - bx[:, None], pts[None, :, 1] - by[:, None])
+        near = pts[np.argmin(d, axis=1)]
+        want = np.angle(np.exp(1j * (np.arctan2(near[:, 1] - by, near[:, 0] - bx) - home)))
+        got = np.array([targets[b.id] for b in inst.belts])
+        assert np.allclose(np.angle(np.exp(1j * (got - want))), 0.0, atol=1e-12)
+
+
+def test_targets_reach_each_belt_through_the_broker(tmp_path):
+    inst = Installation(belts()[:2], ())
+    visitor = Visitor(1, 1.0, 1.5, 0.0)  # the same person, seen from two belts
+    targets = BeltPolicies(inst).update(0.0, [visitor])
+    with SimFleet(inst=inst, lockstep=True, directory=tmp_path) as fleet, \
+            fleet.client() as coord:
+        assert all(r.ok for r in coord.home(["1", "2"]))
+        streamer = TargetStreamer(coord.client, ["1", "2"]).start()
+        for b, a in targets.items():
+            streamer.set(b, a)
+        time.sleep(0.6)
+        streamer.stop()
+        for b in ("1", "2"):
+            st = dict(f.split("=", 1) for f in coord.command(b, "STATUS").split("*")[0].split()
+                      if "=" in f)
+            want_steps = math.degrees(targets[b]) / 360.0 * 10000
+            assert abs(int(st["target"]) - want_steps) <= 1, (b, st["target"], want_steps)
+            assert int(st["frames"]) >= 20
+    assert abs(math.degrees(targets["1"]) - math.degrees(math.atan2(1.5, 1.0))) < 1e-9
+    assert abs(math.degrees(targets["2"]) - (math.degrees(math.atan2(1.5, -2.0)) - 90)) < 1e-9
