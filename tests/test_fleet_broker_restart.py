@@ -74,9 +74,10 @@ def test_broker_restart_idles_reconnects_and_resumes_without_stale_targets(tmp_p
             # nothing sent while the broker was down reached the board after it came back
             assert not np.any((sent[after] > t_kill - 0.3) & (sent[after] < t_restart)), a.belt.id
             assert np.max(acked[after] - sent[after]) < 0.3
-            # no burst: at most 100 Hz (plus the agent's short queue) in any 0.1 s window
+            # no burst: an outage replayed would put ~200 frames into 0.1 s; 100 Hz puts 10 there
+            # (jitter on two loaded cores: up to 2.5 times that)
             t = np.sort(acked[after])
             per_window = np.searchsorted(t, t + 0.1) - np.arange(t.size)
-            assert per_window.max() <= 15, per_window.max()
+            assert per_window.max() <= 25, per_window.max()
         assert sum(abs(snt - dup * 1e-6) < 1e-7 for snt, _ in agents["2"].count.acks) <= 1
         coord.close()

@@ -1,9 +1,11 @@
 """The belt agent: one board ↔ the broker (firmware/MQTT.md).
 
 Each belt has its own MQTT connection (its own credentials and last will) and its own worker
-thread, which alone talks to the board: commands first, then the newest target, then a
-STATUS every second. paho's network thread only checks payloads and queues them, so a slow
-board never stalls the broker link. A refused payload is logged and counted, never sent on.
+thread for the board: commands first, then the waiting targets, then a STATUS every second.
+paho's network thread checks every payload; a target that finds the board free and nothing
+waiting goes to the board straight from there (no thread hand-over), everything else is
+queued for the worker. One lock serialises the board's link. A refused payload is logged
+and counted, never sent on.
 
     agent = Agent(url, [BeltAgent(belt, port, password), ...]).start()
 """
@@ -88,6 +90,7 @@ class BeltAgent:
         self.client = None
         self.connected = threading.Event()
         self._cv = threading.Condition()
+        self._io = threading.Lock()  # held while talking to the board
         self._targets: collections.deque[tuple[tp.Target, float]] = collections.deque()
         self._commands: collections.deque[tuple[str, str, str]] = collections.deque()
         self._last_t_us = 0
@@ -186,11 +189,22 @@ class BeltAgent:
                 self.count.stale += 1
                 return
             self._last_t_us = t.t_us
-            if len(self._targets) >= QUEUE_TARGETS:
-                self._targets.popleft()
-                self.count.superseded += 1
-            self._targets.append((t, time.monotonic() - (delta - offset)))
-            self._cv.notify()
+            sent_mono = time.monotonic() - (delta - offset)
+            direct = not self._commands and not self._targets and self.board.is_open \
+                and self._io.acquire(blocking=False)
+            if not direct:
+                if len(self._targets) >= QUEUE_TARGETS:
+                    self._targets.popleft()
+                    self.count.superseded += 1
+                self._targets.append((t, sent_mono))
+                self._cv.notify()
+                return
+        try:  # the board is free: straight on from this thread, no hand-over (one belt's
+            self._do_target(t, sent_mono)  # connection, so only this belt waits for it)
+        except DeviceError as e:
+            log.warning("belt %s: board lost: %s", self.belt.id, e)
+        finally:
+            self._io.release()
 
     def _queue(self, req: str, name: str, text: str) -> None:
         with self._cv:
@@ -246,7 +260,8 @@ class BeltAgent:
 
     def _run(self) -> None:
         next_status = time.monotonic() + STATUS_PERIOD_S
-        self._ensure_board()
+        with self._io:
+            self._ensure_board()
         while not self._stop.is_set():
             with self._cv:
                 if not self._commands and not self._targets:
@@ -256,15 +271,16 @@ class BeltAgent:
                 if cmd is None and self._targets:
                     target = self._targets.popleft()
             try:
-                if cmd is not None:
-                    self._do_command(*cmd)
-                elif target is not None:
-                    self._do_target(*target)
-                if time.monotonic() >= next_status:
-                    next_status = time.monotonic() + STATUS_PERIOD_S
-                    if self._ensure_board():
-                        self._status = self.board.status()
-                    self._publish_status()
+                with self._io:  # the board's link: this thread, or paho's for a free board
+                    if cmd is not None:
+                        self._do_command(*cmd)
+                    elif target is not None:
+                        self._do_target(*target)
+                    if time.monotonic() >= next_status:
+                        next_status = time.monotonic() + STATUS_PERIOD_S
+                        if self._ensure_board():
+                            self._status = self.board.status()
+                        self._publish_status()
             except DeviceError as e:
                 log.warning("belt %s: board lost: %s", self.belt.id, e)
                 self._publish_status()
