@@ -195,6 +195,8 @@ def _client(args, user: str):
 
 
 def cmd_status(args) -> int:
+    from flyingbelt.fleet.agent import STATUS_PERIOD_S
+
     inst, c = _client(args, "viewer")
     with c:
         c.status_seen.wait(2.0)
@@ -211,6 +213,8 @@ def cmd_status(args) -> int:
         age = f"{time.time() - s['t']:.1f}" if "t" in s else "-"
         online = "yes" if s.get("online") and s.get("board", True) else \
             ("no board" if s.get("online") else "OFFLINE")
+        if s.get("online") and "t" in s and time.time() - s["t"] > 5 * STATUS_PERIOD_S:
+            online = "silent"  # a retained status that nobody refreshes any more
         rows.append((b.id, online, s.get("state", "-"), s.get("crc", "-"), s.get("taps", "-"),
                      s.get("fw", "-"), s.get("frames", "-"), s.get("gaps", "-"),
                      s.get("errors", "-"), s.get("refused", "-"), age))
