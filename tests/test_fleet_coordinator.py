@@ -55,3 +55,28 @@ def test_targets_reach_each_belt_through_the_broker(tmp_path):
             assert int(st["frames"]) >= 20
     assert abs(math.degrees(targets["1"]) - math.degrees(math.atan2(1.5, 1.0))) < 1e-9
     assert abs(math.degrees(targets["2"]) - (math.degrees(math.atan2(1.5, -2.0)) - 90)) < 1e-9
+
+
+def test_fleet_run_streams_to_every_belt(tmp_path, capsys):
+    from flyingbelt.cli import main
+
+    with SimFleet(2, lockstep=True, directory=tmp_path / "f") as fleet, \
+            fleet.client() as coord:
+        assert all(r.ok for r in coord.home(["1", "2"]))
+        text = "\n".join([
+            "[broker]", f"port = {fleet.files.port}",
+            f'secrets = "{fleet.dir / "secrets.toml"}"',
+            '[[belt]]\nid = "1"\nx_m = 0.0\ny_m = 0.0',
+            '[[belt]]\nid = "2"\nx_m = 1.5\ny_m = 0.0\nidle_deg = 45.0',
+            '[[camera]]\nid = "c"\nx_m = 0.75\ny_m = 0.0\nwidth = 320\nheight = 240\nf_px = 75',
+        ]) + "\n"
+        (tmp_path / "inst.toml").write_text(text)
+        rc = main(["fleet", "run", "--installation", str(tmp_path / "inst.toml"),
+                   "--duration", "1.0"])
+        assert rc == 0
+        assert "targets sent" in capsys.readouterr().out
+        st = {b: coord.command(b, "STATUS") for b in ("1", "2")}
+        assert all("frames=0" not in s for s in st.values())
+        # nobody on the floor: each belt is sent its own idle angle
+        assert "target=0 " in st["1"] and "target=1250 " in st["2"]
+        assert coord.status.get("1", {}).get("online") is True
