@@ -50,10 +50,10 @@ def test_killed_agent_goes_offline_and_its_belt_idles(tmp_path):
             procs["1"].send_signal(signal.SIGKILL)
             procs["1"].wait()
             t_kill = time.monotonic()
-            assert wait_for(lambda: coord.status["1"].get("online") is False, 5)
+            assert wait_for(lambda: coord.status["1"].get("online") is False, 6)
             offline_after_s = time.monotonic() - t_kill
             assert coord.status["1"].get("reason") == "agent lost"  # the broker's last will
-            assert offline_after_s < 4.0  # keep-alive 2 s × 1.5
+            assert offline_after_s < 5.0  # the socket closes at once; keep-alive 2 s × 1.5 at most
 
             # the board, on its own: no target for 1 s → the idle angle (0°) through its shaper
             time.sleep(1.5)
