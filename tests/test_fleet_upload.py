@@ -60,5 +60,9 @@ def test_a_second_uploader_is_refused_while_an_upload_is_open(tmp_path):
         assert a.upload(shaper, "1").ok  # the owner may start again and finish
         after = a.command("1", "STATUS")
         assert before != after and f"taps={shaper.n}" in after
+        wrong_ts = Shaper(np.full(40, 1 / 40), 0.005, kind="file")
+        refused = a.upload(wrong_ts, "1")
+        assert not refused.ok and "--ts 0.01" in refused.detail
+        assert a.command("1", "STATUS") == after  # nothing was sent
         stop = a.broadcast(["1"], "STOP")
         assert stop[0].ok and "STOPPED" in a.command("1", "STATUS")

@@ -15,6 +15,8 @@ from flyingbelt.fleet.installation import Installation
 from flyingbelt.fleet.mqtt import connect, make_client
 from flyingbelt.shaping.coeffs import crc32_of_taps
 
+BOARD_TICK_US, BOARD_MAX_TAPS = 10000, 4096  # firmware/PROTOCOL.md
+
 
 @dataclass(frozen=True)
 class Result:
@@ -146,7 +148,13 @@ class FleetClient:
 
     def upload(self, shaper, belt: str, timeout_s: float = 5.0) -> Result:
         """The serial upload line by line, each acknowledged; then the board's STATUS must
-        report the shaper's CRC and length."""
+        report the shaper's CRC and length. A shaper the board cannot run is refused before
+        anything is sent."""
+        if round(shaper.ts_s * 1e6) != BOARD_TICK_US or shaper.n > BOARD_MAX_TAPS:
+            return Result(belt, False, f"the board runs {BOARD_MAX_TAPS} taps at most at Ts = "
+                                       f"{BOARD_TICK_US / 1e3:g} ms; this shaper has {shaper.n} "
+                                       f"taps at Ts = {shaper.ts_s * 1e3:g} ms (redesign it: "
+                                       "flyingbelt design --ts 0.01)")
         st = self.status.get(belt)
         if self.status_seen.is_set() and st is None:
             return Result(belt, False, "offline (never seen on the broker)")
