@@ -62,8 +62,6 @@ def run(n_belts: int, seconds: float, loopback: bool, n_agent_procs: int) -> dic
     d = Path(tempfile.mkdtemp(prefix="fb-bench-"))
     inst = grid_installation(n_belts, d, free_port(), silence_s=2.0)
     files = write_broker(inst, d / "broker", inst.broker.port, secrets_file=d / "secrets.toml")
-    (files.config).write_text(files.config.read_text().replace("log_type all",
-                                                                "log_type error warning"))
     broker = BrokerProcess(files).start()
     boards = {} if loopback else {b.id: VirtualBoard(flash=d / f"{b.id}.flash").start()
                                   for b in inst.belts}

@@ -1,6 +1,8 @@
 """The venue's broker config: TLS with our own CA, passwords, the ACL; plain connections and
 clients that do not trust the CA are refused."""
 
+import getpass
+
 import pytest
 
 from flyingbelt.fleet.broker import BrokerProcess, free_port, write_broker
@@ -12,9 +14,10 @@ def test_production_broker_speaks_tls_only(tmp_path):
     inst = grid_installation(2, tmp_path, 0)
     files = write_broker(inst, tmp_path / "broker", free_port(), production=True,
                          host="127.0.0.1", secrets_file=tmp_path / "secrets.toml",
-                         bind="127.0.0.1")
+                         bind="127.0.0.1", run_as=getpass.getuser())
     conf = files.config.read_text()
-    for line in ("allow_anonymous false", "tls_version tlsv1.2", "persistence true"):
+    for line in ("allow_anonymous false", "tls_version tlsv1.2", "persistence true",
+                 "listener"):
         assert line in conf
     assert (tmp_path / "secrets.toml").stat().st_mode & 0o077 == 0
     assert files.users["viewer"] not in (files.directory / "passwd").read_text()  # hashed

@@ -96,7 +96,13 @@ def cmd_broker(args) -> int:
     print(f"broker files in {d}: mosquitto.conf, passwd (hashed), acl"
           f"{', ca.crt, server.crt, server.key' if files.tls else ''}; "
           f"passwords in {files.secrets} (mode 0600)")
-    if args.production or args.no_start:
+    if args.production:
+        print(f"install: copy {d} to the broker's computer (e.g. /etc/mosquitto/flyingbelt), "
+              "fix the paths in mosquitto.conf, `chown mosquitto` passwd, acl and server.key "
+              "(mosquitto drops to its own user), then `mosquitto -c mosquitto.conf`; clients "
+              "need ca.crt")
+        return 0
+    if args.no_start:
         print(f"start it with: mosquitto -c {files.config}")
         return 0
     with BrokerProcess(files) as b:

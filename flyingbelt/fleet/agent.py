@@ -13,6 +13,7 @@ and counted, never sent on.
 from __future__ import annotations
 
 import collections
+import contextlib
 import json
 import logging
 import math
@@ -227,8 +228,9 @@ class BeltAgent:
         if self.client is not None:
             if publish_offline and self.connected.is_set():
                 doc = {"online": False, "belt": self.belt.id, "reason": "agent stopped"}
-                self.client.publish(self.topic("status"), json.dumps(doc), 1,
-                                    retain=True).wait_for_publish(2)
+                with contextlib.suppress(RuntimeError, ValueError):  # the broker went away
+                    self.client.publish(self.topic("status"), json.dumps(doc), 1,
+                                        retain=True).wait_for_publish(2)
             self.client.disconnect()
             self.client.loop_stop()
         self.board.close()

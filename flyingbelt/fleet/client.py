@@ -3,6 +3,7 @@ retained status. Used by the coordinator and the ``fleet`` tools."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import threading
 import time
@@ -60,8 +61,9 @@ class FleetClient:
     def close(self) -> None:
         if self.coordinator_topic:
             doc = {"online": False, "reason": "coordinator stopped"}
-            self.client.publish(self.coordinator_topic, json.dumps(doc), 1,
-                                retain=True).wait_for_publish(2)
+            with contextlib.suppress(RuntimeError, ValueError):  # the broker went away
+                self.client.publish(self.coordinator_topic, json.dumps(doc), 1,
+                                    retain=True).wait_for_publish(2)
         self.client.disconnect()
         self.client.loop_stop()
 

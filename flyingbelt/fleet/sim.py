@@ -35,7 +35,8 @@ class SimFleet:
     def __init__(self, n_belts: int = 3, lockstep: bool = False,
                  directory: str | Path | None = None,
                  silence_s: float = 2.0, inst: Installation | None = None, ota: bool = False,
-                 agents: bool = True, keep_latencies: bool = True) -> None:
+                 agents: bool = True, keep_latencies: bool = True,
+                 verbose_log: bool = True) -> None:
         self._tmp = None if directory else tempfile.TemporaryDirectory(prefix="fb-fleet-")
         self.dir = Path(directory or self._tmp.name)
         self.dir.mkdir(parents=True, exist_ok=True)
@@ -49,7 +50,8 @@ class SimFleet:
         self.lockstep, self.ota, self.with_agents = lockstep, ota, agents
         self.keep_latencies = keep_latencies
         self.files: BrokerFiles = write_broker(inst, self.dir / "broker", port,
-                                               secrets_file=self.dir / "secrets.toml")
+                                               secrets_file=self.dir / "secrets.toml",
+                                               verbose_log=verbose_log)
         self.broker = BrokerProcess(self.files)
         self.boards: dict[str, VirtualBoard] = {}
         self.agent: Agent | None = None
