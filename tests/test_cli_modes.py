@@ -1,4 +1,5 @@
 import json
+import math
 
 import pytest
 
@@ -16,10 +17,20 @@ def test_modes_json_is_sorted_and_complete(capsys, paper_linear):
     assert [m["name"] for m in modes][-1] == "torsion"
 
 
-def test_modes_table_mentions_the_paper(capsys):
+def test_modes_table_prints_the_models_modes(capsys, paper_linear):
     assert main(["modes"]) == 0
-    out = capsys.readouterr().out
-    assert "torsion" in out and "3.55" in out
+    lines = capsys.readouterr().out.splitlines()
+    nutation = float(lines[0].split("nutation")[1].split()[0])
+    assert nutation == pytest.approx(math.degrees(paper_linear.eq.theta2), abs=1e-3)
+    rows = [ln for ln in lines if ln.startswith(("swing", "torsion"))]
+    assert len(rows) == len(paper_linear.modes)
+    for row, mode in zip(rows, paper_linear.modes, strict=True):
+        *words, omega, f_hz, period, xi = row.split()
+        assert " ".join(words) == mode.name
+        assert float(omega) == pytest.approx(mode.omega, abs=6e-5)
+        assert float(f_hz) == pytest.approx(mode.omega / (2 * math.pi), abs=6e-5)
+        assert float(period) == pytest.approx(2 * math.pi / mode.omega, abs=6e-5)
+        assert float(xi) == pytest.approx(mode.xi, abs=6e-5)
 
 
 def test_other_belt_file(tmp_path, capsys, paper):
