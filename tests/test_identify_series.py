@@ -21,7 +21,9 @@ def quiet(f, *a, **k):
         return f(*a, **k)
 
 
-def check_against_truth(modes, true_modes, w_rel=0.005, xi_rel=0.25):
+# the model logs' largest ω error is the 9° torsion's −0.11 % (its amplitude-dependent
+# frequency); ξ within 25 %
+def check_against_truth(modes, true_modes, w_rel=0.0012, xi_rel=0.25):
     for m in modes:
         name, w, xi = min(true_modes, key=lambda tm: abs(tm[1] - m.omega))
         assert m.omega == pytest.approx(w, rel=w_rel), name
@@ -56,16 +58,43 @@ def damped_sum(rng, t, modes, noise_rad):
 def test_intervals_cover_the_truth_at_their_rate():
     rng = np.random.default_rng(5)
     modes = [(2.57, 0.01, 0.1), (3.73, 0.008, 0.12)]
-    hits_w = hits_x = total = 0
+    err_w, err_x, half_w, half_x = [], [], [], []
     for _ in range(60):
         t = np.sort(rng.uniform(0, 60, 1800))
         ts = TimeSeries(t, {"y": damped_sum(rng, t, modes, 0.003)})
         r = quiet(identify_signal, ts, "y", max_modes=2)
         for m, (w, z, _) in zip(sorted(r.modes, key=lambda m: m.omega), modes, strict=True):
-            hits_w += m.omega_ci[0] <= w <= m.omega_ci[1]
-            hits_x += m.xi_ci[0] <= z <= m.xi_ci[1]
-            total += 1
-    assert 0.88 <= hits_w / total <= 1.0 and 0.88 <= hits_x / total <= 1.0
+            err_w.append(m.omega - w)
+            err_x.append(m.xi - z)
+            half_w.append((m.omega_ci[1] - m.omega_ci[0]) / 2)
+            half_x.append((m.xi_ci[1] - m.xi_ci[0]) / 2)
+    for err, half in ((err_w, half_w), (err_x, half_x)):
+        err, half = np.abs(err), np.array(half)
+        rate = np.mean(err <= half)
+        assert 0.88 <= rate <= 0.99, rate  # 95 % intervals, 120 of them
+        # and they are as wide as the spread of the errors says, not wider: a 95 % half-width
+        # is 1.96 standard errors (an interval that covers everything would fail here)
+        ratio = np.median(half) / (1.96 * np.sqrt(np.mean(err**2)))
+        assert 0.7 <= ratio <= 1.4, ratio
+
+
+@pytest.mark.parametrize("seed", [0, 1, 3, 4, 5])
+def test_exact_damped_sinusoids_give_their_frequency(seed):
+    # two modes of known ω, ξ on uneven samples: without noise the fit is exact; with noise,
+    # within its own standard error and far inside the 0.11 % of the model logs
+    rng = np.random.default_rng(seed)
+    modes = [(rng.uniform(2.0, 3.0), rng.uniform(0.003, 0.02), 0.1),
+             (rng.uniform(3.5, 5.0), rng.uniform(0.003, 0.02), 0.08)]
+    t = np.sort(rng.uniform(0, 60, 1800))
+    clean = damped_sum(rng, t, modes, 0.0)
+    for noise, rel, xi_rel in ((0.0, 1e-7, 1e-5), (0.003, 3e-4, 0.05)):
+        y = clean + rng.normal(0, noise, t.size)
+        r = quiet(identify_signal, TimeSeries(t, {"y": y}), "y", max_modes=2)
+        assert len(r.modes) == 2
+        for m, (w, z, _) in zip(sorted(r.modes, key=lambda m: m.omega), modes, strict=True):
+            assert m.omega == pytest.approx(w, rel=rel)
+            assert abs(m.omega - w) <= 4 * m.omega_sd + 1e-9 * w
+            assert m.xi == pytest.approx(z, rel=xi_rel)
 
 
 def _series(tmp_path, t, y_deg, name="s.csv"):
