@@ -7,10 +7,11 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from oracles import residual_vibration, sigma, taylor_bound
 
 from flyingbelt.modes import ModalSet, Mode
 from flyingbelt.shaping import design, smoothed_length
-from flyingbelt.shaping.conditions import equality_system, mode_rows
+from flyingbelt.shaping.conditions import equality_system
 from flyingbelt.shaping.synthesis import FeasibilityLP, h2_daqp
 
 TS = 0.01
@@ -29,14 +30,20 @@ def modal_sets(draw):
     return ModalSet(tuple(modes))
 
 
-def derivative_residuals(taps, modes):
-    """|C|, |S| and the ω/ξ derivative rows at each mode, scaled by the rows' own size."""
-    t = np.arange(taps.size) * TS
-    out = []
+def check_conditions(taps, modes):
+    """Each mode's conditions through V(ω, ξ) itself, evaluated by the formula in ``oracles``
+    (not by the package's rows): V = 0 at the mode, and near it V grows no faster than the
+    Taylor remainder of order r + 1 allows (a mode of order r has r zero derivatives)."""
     for m in modes:
-        rows = mode_rows(m, t)
-        out.append(np.abs(rows @ taps) / np.maximum(1.0, np.abs(rows) @ taps))
-    return np.concatenate(out)
+        assert residual_vibration(taps, TS, m.omega, m.xi) <= 1e-9, m
+        s0 = sigma(m.omega, m.xi)
+        for w, z in ((m.omega * (1 + DELTA), m.xi), (m.omega * (1 - DELTA), m.xi),
+                     (m.omega, m.xi + DELTA), (m.omega, m.xi - DELTA)):
+            bound = taylor_bound(taps, TS, sigma(w, z) - s0, m.order)
+            assert residual_vibration(taps, TS, w, z) <= bound * (1 + 1e-6) + 1e-8, (m, w, z)
+
+
+DELTA = 1e-3  # relative in ω, absolute in ξ
 
 
 # derandomized: CI runs the same examples every time (a red CI should mean a regression)
@@ -51,7 +58,7 @@ def test_designs_meet_every_condition(modes, s_f):
     assert s.n == smoothed_length(s.n_min, s_f)
     assert np.all(s.taps >= 0)
     assert abs(s.taps.sum() - 1) <= 1e-9
-    assert np.max(derivative_residuals(s.taps, modes)) <= 1e-9
+    check_conditions(s.taps, modes)
     assert np.all(s.sensitivity(modes.omega, modes.xi) <= 1e-9)
 
 
@@ -107,4 +114,4 @@ def test_thin_feasible_set_falls_back_to_the_vertex_with_a_warning():
     with pytest.warns(ShaperWarning, match="time-optimal"):
         s = design(modes, TS, 0.0)
     assert np.all(s.taps >= 0) and abs(s.taps.sum() - 1) <= 1e-9
-    assert np.max(derivative_residuals(s.taps, modes)) <= 1e-9
+    check_conditions(s.taps, modes)
