@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from flyingbelt.planning import constant_velocity, s_curve, shortest_path, stepper
+from flyingbelt.planning import constant_velocity, follow_steps, s_curve, shortest_path, stepper
 from flyingbelt.units import DEG
 
 
@@ -81,3 +81,49 @@ def test_stepper_chase_lags_a_moving_target_by_v2_over_2a():
     assert motion(10.0)[0][0] == pytest.approx(5 * v, abs=2 * math.pi / 10000)
     with pytest.raises(ValueError, match="mode"):
         stepper(t, ramp, 180 * DEG, a, mode="fast")
+
+
+def _speeds(first, pos, dt):
+    """The follower's speed in each tick [steps/s], from its positions at the tick ends."""
+    return np.diff(np.concatenate([[first], pos])) / dt
+
+
+def test_follower_tracks_at_the_acceleration_limit_and_falls_back_beyond_it():
+    # whole-step targets at the stage's limits (720°/s² = 2 steps per tick per tick at 10 ms):
+    # speed up at exactly the limit (tracked), a speed jump 3× the limit (a fallback), cruise,
+    # then slow down at twice the limit (falls back again) and stop
+    v_max, a_max, dt = 5000.0, 20000.0, 0.01
+    dv = a_max * dt
+    inc = np.concatenate([np.arange(0, 32, 2), np.full(10, 30), np.full(15, 36),
+                          np.arange(36, 0, -4), np.zeros(60)])
+    target = np.cumsum(inc).astype(float)
+    pos, limited = follow_steps(target, np.full(target.size, target[-1]), v_max, a_max, dt)
+    v = _speeds(target[0], pos, dt)
+    # every tick keeps the limits, the tracking ticks included
+    assert np.max(np.abs(np.diff(np.concatenate([[0.0], v])))) <= dv * (1 + 1e-6)
+    assert np.max(np.abs(v)) <= v_max * (1 + 1e-9)
+    # at the limit it tracks: at each tick's end it is on that tick's target
+    np.testing.assert_array_equal(pos[:16], target[:16])
+    # a tick that ends off its target did not track: it counts as limited (and some must).
+    # (Tracking reaches the target in whole steps: a fallback's fraction of a step remains.)
+    off = int(np.sum(np.abs(pos - target) > 0.5 + 1e-9))
+    assert off > 0 and limited >= off
+    assert limited <= off + 10  # a fallback may land on the target, but not often
+    assert pos[-1] == pytest.approx(target[-1], abs=0.5) and v[-1] == 0.0
+
+
+def test_stepper_keeps_the_acceleration_limit_on_a_reference_beyond_it():
+    # a reference accelerating at 1.5× the stage's limit, through the public stepper model
+    t = np.arange(0, 6.001, 0.01)
+    a_ref, a_max, v_max = 1080 * DEG, 720 * DEG, 180 * DEG
+    ref = np.where(t < 1.0 / 6, 0.5 * a_ref * t**2, a_ref / 72 + 180 * DEG * (t - 1.0 / 6))
+    ref = np.minimum(ref, math.pi)
+    motion, rep = stepper(t, ref, v_max, a_max)
+    step = 2 * math.pi / 10000
+    ticks = np.append(t, t[-1] + 0.01)
+    x = motion(ticks)[0]
+    v = np.diff(x) / 0.01
+    assert np.max(np.abs(np.diff(v))) <= a_max * 0.01 * (1 + 1e-6)
+    assert np.max(np.abs(v)) <= v_max * (1 + 1e-9)
+    assert rep.limited_s >= 0.05  # it could not track while the reference accelerated
+    assert x[-1] == pytest.approx(round(math.pi / step) * step, abs=step / 2)
