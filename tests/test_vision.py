@@ -2,7 +2,9 @@
 whole pipeline on a rendered scene with ground truth, the monitor and the 100 Hz stream."""
 
 import math
+from types import SimpleNamespace
 
+import cv2
 import numpy as np
 import pytest
 
@@ -117,13 +119,33 @@ def test_monitor_and_stream(scene_run, tmp_path):
     from flyingbelt.vision.monitor import VideoMonitor, annotate
 
     scene, recs = scene_run
-    img = annotate(scene.render(12.0), scene.cam, recs[120], [])
-    assert img.shape == (scene.cam.height, scene.cam.width, 3)
-    mon = VideoMonitor(tmp_path / "m.avi", scene.cam)
-    for k in range(5):
-        mon(scene.render(k / 10), recs[k], [])
-    mon.close()
-    assert (tmp_path / "m.avi").stat().st_size > 1000
+    rec = next(r for r in recs if r.chosen is not None and r.t > 10)
+    tid, _, _, u, v = next(vis for vis in rec.visitors if vis[0] == rec.chosen)
+    track = SimpleNamespace(tid=tid, position=(u, v))
+    raw = scene.render(rec.t)
+    img = annotate(raw, scene.cam, rec, [track])
+    # the chosen visitor's box is drawn in red 12 px around its track, the rest left alone
+    b, g, r = img[round(v) - 12, round(u)]
+    assert r > 200 and g < 60 and b < 60
+    far = (slice(int(scene.cam.cy) + 100, int(scene.cam.cy) + 140), slice(0, 40))
+    np.testing.assert_array_equal(img[far], raw[far])
+    frames = [scene.render(k / 10) for k in range(5)]
+    for path in (tmp_path / "m.avi", tmp_path / "pngs"):
+        mon = VideoMonitor(path, scene.cam)
+        for k in range(5):
+            mon(frames[k], recs[k], [])
+        mon.close()
+    cap = cv2.VideoCapture(str(tmp_path / "m.avi"))
+    back = []
+    while (got := cap.read())[0]:
+        back.append(got[1])
+    cap.release()
+    assert len(back) == 5 and back[0].shape == (scene.cam.height, scene.cam.width, 3)
+    for k in range(5):  # MJPG is lossy: the same frames within a few grey levels
+        expected = annotate(frames[k], scene.cam, recs[k], [])
+        assert np.mean(np.abs(back[k].astype(float) - expected)) < 4.0
+        png = cv2.imread(str(tmp_path / "pngs" / f"frame_{k:05d}.png"))
+        np.testing.assert_array_equal(png, expected)
     targets = targets_at_100hz(recs)
     assert len(targets) == pytest.approx(100 * (recs[-1].t - recs[0].t), abs=2)
     with VirtualBoard(lockstep=True) as vb, BeltClient(vb.port) as belt:
@@ -135,7 +157,11 @@ def test_monitor_and_stream(scene_run, tmp_path):
 
 def test_detector_backends_and_bad_sources(tmp_path):
     hog = HogPeople()  # OpenCV 4.x is pinned for this
-    assert hog.detect(np.zeros((240, 320, 3), np.uint8)) == []
+    # its boxes (x, y, w, h) and weights become centred detections with scores
+    hog.hog = SimpleNamespace(detectMultiScale=lambda frame, winStride: (
+        np.array([[10, 20, 30, 60], [100, 50, 40, 80]]), np.array([[0.7], [1.5]])))
+    assert hog.detect(np.zeros((240, 320, 3), np.uint8)) == [
+        Detection(25.0, 50.0, 30, 60, 0.7), Detection(120.0, 90.0, 40, 80, 1.5)]
     with pytest.raises(FileNotFoundError, match="weights not found"):
         Yolo(str(tmp_path / "yolo.pt"))
     with pytest.raises(FileNotFoundError, match="video not found"):
