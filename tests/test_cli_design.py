@@ -1,6 +1,8 @@
 import json
+import re
 
 import numpy as np
+from oracles import feasible, residual_vibration
 
 from flyingbelt.cli import main
 from flyingbelt.modes import ModalSet
@@ -24,8 +26,29 @@ def test_design_from_a_modes_file(tmp_path, capsys):
     f = tmp_path / "modes.toml"
     ModalSet.from_arrays([2.6, 3.7], 0.01, ["swing", "torsion"]).save(f)
     assert main(["design", "--modes", str(f), "--time-optimal"]) == 0
-    out = capsys.readouterr().out
-    assert "time_optimal" in out and "swing" in out and "torsion" in out
+    lines = capsys.readouterr().out.splitlines()
+    assert main(["design", "--modes", str(f), "--time-optimal", "--json"]) == 0
+    taps = np.array(json.loads(capsys.readouterr().out)["taps"])
+    modes = [(2.6, 0.01, 1), (3.7, 0.01, 1)]
+    # the printed length is the shortest that meets the conditions (scipy's LP, own rows)
+    n_min = int(re.search(r"n_min = (\d+) taps \(([\d.]+) s\)", lines[1]).group(1))
+    assert n_min == taps.size
+    assert feasible(modes, n_min, 0.01) and not feasible(modes, n_min - 1, 0.01)
+    for (w, xi, _), name in zip(modes, ("swing", "torsion"), strict=True):
+        row = next(ln for ln in lines if ln.split()[0] == name)
+        got = re.search(r"omega ([\d.]+) rad/s, xi ([\d.]+): residual (\S+), residual <= 5 % "
+                        r"for ([\d.]+)\.\.([\d.]+) rad/s", row)
+        assert got, row
+        assert float(got.group(1)) == w and float(got.group(2)) == xi
+        assert float(got.group(3)) <= 1e-9 and residual_vibration(taps, 0.01, w, xi) <= 1e-9
+        lo, hi = float(got.group(4)), float(got.group(5))
+        assert lo < w < hi
+        # the printed band is where V ≤ 5 %, to its printed digits
+        inside = [residual_vibration(taps, 0.01, x, xi) for x in np.linspace(lo + 2e-3,
+                                                                               hi - 2e-3, 200)]
+        assert max(inside) <= 0.05
+        assert residual_vibration(taps, 0.01, lo - 2e-3, xi) > 0.05
+        assert residual_vibration(taps, 0.01, hi + 2e-3, xi) > 0.05
 
 
 def test_design_errors_name_the_quantity(capsys):

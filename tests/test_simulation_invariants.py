@@ -88,13 +88,30 @@ def test_nutation_is_second_order_for_a_mirror_symmetric_belt(paper, paper_linea
     assert peaks[0] / peaks[1] == pytest.approx(4.0, rel=0.1)
 
 
-def test_damping_makes_energy_decay(paper):
-    r = simulate(paper, ramp(0.0, np.pi / 2, 60 * DEG), 30.0,
-                 damping=Damping.modal(paper, 0.02))
+def test_damping_gives_the_linear_models_damping_ratios(paper):
+    # the nonlinear simulation's drag, read back from its free decay by the damped-sinusoid fit
+    # (the identification's, independent of the model), against the linear model's modal
+    # damping (from D_r) and the nominal ξ = 0.02 that Damping.modal aims at
+    from flyingbelt.identify.logs import TimeSeries
+    from flyingbelt.identify.series import identify_signal
+    from flyingbelt.model.linear import linearize
+
+    damping = Damping.modal(paper, 0.02)
+    r = simulate(paper, ramp(0.0, np.pi / 2, 60 * DEG), 30.0, damping=damping)
+    free = r.t > 3.0
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        fit = identify_signal(TimeSeries(r.t[free], {"y": r.torsion_error[free]}), "y",
+                              max_modes=3)
+    lin = linearize(paper, damping)
+    assert len(fit.modes) == 2  # the swing pair (0.06 % apart) and the torsion
+    for m in fit.modes:
+        near = [x for x in lin.modes if abs(x.omega - m.omega) < 0.01 * m.omega]
+        assert near, m.omega
+        assert m.xi == pytest.approx(np.mean([x.xi for x in near]), rel=0.02)
+        assert m.xi == pytest.approx(0.02, rel=0.03)
     e = r.energy_J
-    assert e[-1] < 0.2 * e[int(2 / 0.01)]
-    # ξ ≈ 0.02 on both the ~2.6 and ~3.7 rad/s modes: over ~27 s the energy drops ~e^(−2ξω t)
-    assert e[-1] > 1e-4 * e[int(2 / 0.01)]
+    assert np.all(np.diff(e[free]) <= 1e-12 * e[free][0])  # drag only takes energy away
 
 
 def test_slack_cable_warns_with_time_and_cable(paper):
@@ -104,12 +121,18 @@ def test_slack_cable_warns_with_time_and_cable(paper):
     x0 = np.concatenate([equilibrium(paper).q, [0, 5.0, 0, 0, 0, 0]])
     with warnings.catch_warnings(record=True) as w:
         warnings.simplefilter("always")
-        simulate(paper, hold(), 1.0, x0=x0, rtol=1e-8, atol=1e-11)
+        r = simulate(paper, hold(), 1.0, x0=x0, rtol=1e-8, atol=1e-11)
         quiet = len(w)
         simulate(paper, hold(), 1.0)
     msgs = [str(x.message) for x in w if issubclass(x.category, SlackCableWarning)]
     assert quiet == len(w) >= 1  # the belt at rest raised nothing
-    assert "slack at t =" in msgs[0] and msgs[0].split()[1] in "ABC"
+    # each message names a cable whose tension went ≤ 0, and the first time it did
+    for msg in msgs:
+        words = msg.split()
+        assert words[0] == "cable" and words[2:5] == ["slack", "at", "t"]
+        k = "ABC".index(words[1])
+        first = r.t[np.flatnonzero(r.tensions_N[k] <= 0)[0]]
+        assert float(words[6]) == pytest.approx(first, abs=5e-4)
 
 
 def test_bad_inputs(paper):
