@@ -1,0 +1,352 @@
+"""Break the code on purpose, one change at a time, and see which tests notice.
+
+Not a test module (pytest collects only ``test_*.py``) and not run in CI. Each mutation is a
+list of exact text replacements; the script copies the repository to a temporary directory
+(never touching the working tree), applies one mutation there, runs the chosen test files on
+the copy (``PYTHONPATH=<copy>``, each file with ``pytest -x -q``; for a firmware mutation it
+rebuilds the host build and runs ctest first), restores the file, and goes on. It prints
+
+    | mutation | area | caught? | by which tests |
+
+where "caught?" is ``yes``, ``NO`` (nothing failed: a gap), ``stale`` (the text to replace is
+not in the code any more: the code changed; update the mutation) or ``build fails``.
+
+    .venv/bin/python tests/mutations.py                 # every mutation, its chosen tests
+    .venv/bin/python tests/mutations.py --python-only   # skip the firmware (C++) ones
+    .venv/bin/python tests/mutations.py --only follower --only home
+    .venv/bin/python tests/mutations.py --all           # also the whole pytest suite each time
+    .venv/bin/python tests/mutations.py --list          # the mutations and whether they apply
+
+A file may be a glob (``firmware/core/*.cpp``): the old text must occur exactly once in
+exactly one of the matching files, so a mutation survives code moving between files.
+"""
+
+from __future__ import annotations
+
+import argparse
+import glob
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+IGNORE = shutil.ignore_patterns(".git", ".venv", "build", "out", "__pycache__", ".pytest_cache",
+                                "*.egg-info", ".ipynb_checkpoints", ".hypothesis")
+CORE = "firmware/core/*.cpp"
+
+
+@dataclass(frozen=True)
+class Mutation:
+    name: str
+    area: str
+    edits: tuple[tuple[str, str, str], ...]  # (file or glob, exact old text, new text)
+    tests: tuple[str, ...]  # test files (under tests/) run on the mutated copy
+    description: str
+
+    @property
+    def firmware(self) -> bool:
+        return any(f.endswith((".cpp", ".h")) for f, _, _ in self.edits)
+
+
+def m(name, area, file, old, new, tests, description):
+    return Mutation(name, area, ((file, old, new),), tuple(tests), description)
+
+
+DEVICE = ("test_device_link.py",)
+MUTATIONS: list[Mutation] = [
+    # -- model -------------------------------------------------------------------------------
+    m("swing-labels-swapped", "model", "flyingbelt/model/linear.py",
+      'name = "swing along buckle" if along >= across else "swing across buckle"',
+      'name = "swing across buckle" if along >= across else "swing along buckle"',
+      ["test_mode_labels.py", "test_cli_modes.py", "test_modes_closed_forms.py"],
+      'the "along"/"across buckle" labels of the two swing modes swapped'),
+    m("swing-labels-ignore-yaw", "model", "flyingbelt/model/linear.py",
+      "    yaw = eq.q[3]\n", "    yaw = 0.0\n",
+      ["test_mode_labels.py", "test_modes_closed_forms.py"],
+      "swing labels from the X axis instead of the buckle's direction"),
+    m("stiffness-2pct-high", "model", "flyingbelt/model/linear.py",
+      "    K_r = (K_r + K_r.T) / 2\n", "    K_r = (K_r + K_r.T) / 2 * 1.02\n",
+      ["test_modes_closed_forms.py", "test_cli_modes.py"],
+      "the linear model's stiffness 2 % high (frequencies +1 %)"),
+    m("modal-damping-halved", "model", "flyingbelt/model/linear.py",
+      "zeta = float(phi[:, k] @ D_r @ phi[:, k] / (2 * omega[k]))",
+      "zeta = float(phi[:, k] @ D_r @ phi[:, k] / (4 * omega[k]))",
+      ["test_simulation_invariants.py", "test_modes_closed_forms.py"],
+      "the linear model reports half the modal damping"),
+    m("torsion-drag-halved", "model", "flyingbelt/model/numeric.py",
+      "return cls(2 * xi * params.m2_kg * w_swing, 2 * xi * j_o2 * w_torsion)",
+      "return cls(2 * xi * params.m2_kg * w_swing, xi * j_o2 * w_torsion)",
+      ["test_simulation_invariants.py"],
+      "Damping.modal gives half the torsion drag it claims"),
+    m("tilt-output-sign", "model", "flyingbelt/model/linear.py",
+      "d_theta = (r33 * ds - s * J[4]) / (s**2 + r33**2)",
+      "d_theta = (r33 * ds + s * J[4]) / (s**2 + r33**2)",
+      ["test_modes_closed_forms.py", "test_simulation_invariants.py"],
+      "the linear output row of the nutation ϑ2 has a wrong sign"),
+    # -- shaping -----------------------------------------------------------------------------
+    m("n-min-bisection-early", "shaping", "flyingbelt/shaping/synthesis.py",
+      "    while hi - lo > 1:\n", "    while hi - lo > 2:\n",
+      ["test_time_optimal_length.py", "test_shaper_closed_forms.py"],
+      "the n_min bisection stops one step early"),
+    m("lower-bound-too-high", "shaping", "flyingbelt/shaping/synthesis.py",
+      "need = max((m.order + 1) * math.pi / (m.omega * math.sqrt(1 - m.xi**2)) for m in modes)",
+      "need = max((m.order + 1.2) * math.pi / (m.omega * math.sqrt(1 - m.xi**2)) for m in modes)",
+      ["test_time_optimal_length.py", "test_shaper_closed_forms.py"],
+      "the 'provable' lower bound on n is 10 % too high"),
+    m("sigma-undamped-frequency", "shaping", "flyingbelt/shaping/conditions.py",
+      "    return complex(xi * mode_omega, mode_omega * np.sqrt(1.0 - xi * xi))\n",
+      "    return complex(xi * mode_omega, mode_omega)\n",
+      ["test_shaper_properties.py", "test_time_optimal_length.py"],
+      "the conditions use ω instead of the damped ω_d (V and its rows alike)"),
+    m("zvdd-rows-dropped", "shaping", "flyingbelt/shaping/conditions.py",
+      "    if mode.order >= 2:\n", "    if mode.order > 2:\n",
+      ["test_shaper_properties.py", "test_shaper_closed_forms.py"],
+      "order 2 (ZVDD) gets no second-derivative rows"),
+    m("dc-gain-row", "shaping", "flyingbelt/shaping/conditions.py",
+      "    b[-1] = 1.0 / np.sqrt(n)\n", "    b[-1] = 1.0 / n\n",
+      ["test_shaper_properties.py", "test_shaper_closed_forms.py"],
+      "the unity-DC-gain row asks for Σh = 1/√n"),
+    m("smoothed-length-floor", "shaping", "flyingbelt/shaping/__init__.py",
+      "    return n_min + round(s_f * n_min)\n", "    return n_min + int(s_f * n_min)\n",
+      ["test_shaper_properties.py", "test_cli_design.py"],
+      "n = n_min + ⌊s_f n_min⌋ instead of the paper's rounding"),
+    # -- identification ----------------------------------------------------------------------
+    m("series-omega-bias", "identify", "flyingbelt/identify/series.py",
+      "om, xi = float(p[2 * j]), float(p[2 * j + 1])",
+      "om, xi = float(p[2 * j]) * 1.005, float(p[2 * j + 1])",
+      ["test_identify_series.py", "test_cli_identify.py"],
+      "the time-series ω estimate biased by +0.5 %"),
+    m("series-intervals-wide", "identify", "flyingbelt/identify/series.py",
+      "    q = stats.norm.ppf(0.5 + confidence / 2)\n",
+      "    q = 3 * stats.norm.ppf(0.5 + confidence / 2)\n",
+      ["test_identify_series.py"],
+      "the time-series intervals three times too wide"),
+    m("periods-outlier-kept", "identify", "flyingbelt/identify/periods.py",
+      "keep = np.abs(z - np.median(z)) <= 4 * max(mad, 1.0)",
+      "keep = np.abs(z - np.median(z)) <= 40 * max(mad, 1.0)",
+      ["test_identify_periods.py", "test_cli_identify.py"],
+      "a miscounted stopwatch trial is no longer dropped"),
+    m("periods-reaction-sd", "identify", "flyingbelt/identify/periods.py",
+      "        sd = math.sqrt(2) * reaction_sd_s / c\n", "        sd = reaction_sd_s / c\n",
+      ["test_identify_periods.py"],
+      "the period's reaction-time error loses its √2 (two clicks)"),
+    # -- planning ----------------------------------------------------------------------------
+    m("follower-skips-accel-check", "planning", "flyingbelt/planning.py",
+      "if abs(v_track) <= v_max and abs(v_track - v) <= dv_max * (1 + 1e-6) and can_stop:",
+      "if abs(v_track) <= v_max and can_stop:",
+      ["test_planning.py"],
+      "the Python follower skips its acceleration check while tracking"),
+    m("follower-skips-speed-check", "planning", "flyingbelt/planning.py",
+      "if abs(v_track) <= v_max and abs(v_track - v) <= dv_max * (1 + 1e-6) and can_stop:",
+      "if abs(v_track - v) <= dv_max * (1 + 1e-6) and can_stop:",
+      ["test_planning.py"],
+      "the Python follower skips its speed check while tracking"),
+    m("shortest-path-floor", "planning", "flyingbelt/planning.py",
+      "math.floor((previous_rad - target_rad) / (2 * math.pi) + 0.5)",
+      "math.floor((previous_rad - target_rad) / (2 * math.pi))",
+      ["test_planning.py"],
+      "the limiter rounds the number of turns down instead of to the nearest"),
+    # -- vision ------------------------------------------------------------------------------
+    Mutation("home-dropped-both-ways", "vision", (
+        ("flyingbelt/vision/geometry.py", "angle = math.atan2(-dy, dx) - self.home_rad",
+         "angle = math.atan2(-dy, dx)"),
+        ("flyingbelt/vision/geometry.py", "        a = angle_rad + self.home_rad\n",
+         "        a = angle_rad\n")),
+        ("test_vision_home.py", "test_vision.py"),
+        "the vision's home offset dropped, in both directions"),
+    m("home-dropped-reading", "vision", "flyingbelt/vision/geometry.py",
+      "angle = math.atan2(-dy, dx) - self.home_rad", "angle = math.atan2(-dy, dx)",
+      ["test_vision_home.py", "test_vision.py"],
+      "pixel → angle forgets the home offset"),
+    m("home-dropped-rendering", "vision", "flyingbelt/vision/geometry.py",
+      "        a = angle_rad + self.home_rad\n", "        a = angle_rad\n",
+      ["test_vision_home.py", "test_vision.py"],
+      "angle → pixel forgets the home offset"),
+    m("policy-farthest-visitor", "vision", "flyingbelt/vision/policy.py",
+      "tid, angle, _ = min(visitors, key=lambda v: v[2])",
+      "tid, angle, _ = max(visitors, key=lambda v: v[2])",
+      ["test_vision.py"],
+      "the policy follows the farthest visitor"),
+    m("monitor-arrow-without-home", "vision", "flyingbelt/vision/monitor.py",
+      "        a = record.target + camera.home_rad\n", "        a = record.target\n",
+      ["test_vision_home.py", "test_vision.py"],
+      "the monitor's arrow forgets the home offset"),
+    # -- the link (host side) ----------------------------------------------------------------
+    m("client-ignores-reply-checksum", "link", "flyingbelt/device/*.py",
+      "    if not ok_sum:\n", "    if False:\n",
+      DEVICE, "the client stops verifying reply checksums"),
+    m("client-wrong-command-checksum", "link", "flyingbelt/device/*.py",
+      'line = f"{body}*{checksum(body):02X}\\n"', 'line = f"{body}*{checksum(body) ^ 1:02X}\\n"',
+      DEVICE, "the client's command checksum is off by one bit"),
+    # -- firmware core (C++: rebuild, ctest, then the device tests) ----------------------------
+    m("fw-T-without-checksum", "firmware", CORE,
+      'strcmp(c, "STATUS") == 0 || strcmp(c, "STOP") == 0;',
+      'strcmp(c, "STATUS") == 0 || strcmp(c, "STOP") == 0 || strcmp(c, "T") == 0;',
+      DEVICE, "the firmware accepts T without a checksum"),
+    m("fw-checksum-not-compared", "firmware", CORE,
+      "xor_checksum(buf, size_t(star - buf)) != uint8_t(hi * 16 + lo)) {",
+      "false) {",
+      DEVICE, "the firmware accepts any *HH checksum"),
+    m("fw-reply-checksum-off", "firmware", CORE,
+      '"*%02X", xor_checksum(out, n));', '"*%02X", xor_checksum(out, n) ^ 1);',
+      DEVICE, "the firmware's replies carry a wrong checksum"),
+    m("fw-follower-skips-accel-check", "firmware", CORE,
+      "if (fabs(v_track) <= v_max && fabs(v_track - v) <= dv_max * (1 + 1e-6) && can_stop) {",
+      "if (fabs(v_track) <= v_max && can_stop) {",
+      DEVICE, "the C++ follower skips its acceleration check while tracking"),
+    m("fw-fir-drops-last-tap", "firmware", CORE,
+      "  for (size_t i = 0; i < n_; ++i) {\n    const float p = taps_[i] * ring_[j];",
+      "  for (size_t i = 0; i + 1 < n_; ++i) {\n    const float p = taps_[i] * ring_[j];",
+      DEVICE, "the firmware's FIR forgets its last tap"),
+    m("fw-store-skips-crc", "firmware", CORE,
+      "  if (taps_crc(stage_, sn_) != scrc_) return Err::kCrc;\n", "",
+      DEVICE, "the coefficient store commits an upload whose CRC is wrong"),
+]
+
+
+# -- running ---------------------------------------------------------------------------------
+def resolve(root: Path, mut: Mutation) -> list[tuple[Path, str, str]] | str:
+    """The concrete (file, old, new) edits, or the reason the mutation is stale."""
+    out = []
+    for pattern, old, new in mut.edits:
+        files = sorted(Path(p) for p in glob.glob(str(root / pattern)))
+        hits = [(f, f.read_text().count(old)) for f in files if f.is_file()]
+        hits = [(f, c) for f, c in hits if c]
+        if not hits:
+            return f"stale: text not found in {pattern}"
+        if len(hits) > 1 or hits[0][1] > 1:
+            return f"stale: text ambiguous in {pattern}"
+        out.append((hits[0][0], old, new))
+    return out
+
+
+def run(cmd: list[str], cwd: Path, env: dict, timeout: float = 1800) -> tuple[int, str]:
+    try:
+        r = subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True,
+                           timeout=timeout)
+        return r.returncode, r.stdout + r.stderr
+    except subprocess.TimeoutExpired:
+        return -1, "timeout"
+
+
+def build_firmware(root: Path, env: dict) -> tuple[bool, str]:
+    bdir = root / "build" / "host"
+    for cmd in (["cmake", "-S", "firmware/host", "-B", str(bdir), "-DCMAKE_BUILD_TYPE=Release"],
+                ["cmake", "--build", str(bdir), "-j", "2"]):
+        code, out = run(cmd, root, env)
+        if code != 0:
+            return False, out[-1500:]
+    return True, ""
+
+
+def ctest(root: Path, env: dict) -> bool:
+    code, _ = run(["ctest", "--output-on-failure"], root / "build" / "host", env)
+    return code == 0
+
+
+def pytest_files(root: Path, env: dict, files: list[str], extra: list[str]) -> list[str]:
+    """The failing tests, each file run with -x (so at most the first per file)."""
+    failed = []
+    for f in files:
+        cmd = [sys.executable, "-m", "pytest", f"tests/{f}", "-x", "-q", "-p", "no:cacheprovider",
+               "-rfE", *extra]
+        code, out = run(cmd, root, env)
+        if code == 0:
+            continue
+        names = re.findall(r"^(?:FAILED|ERROR) (\S+)", out, flags=re.M)
+        failed += [n.removeprefix("tests/") for n in names] or [f"{f} (exit {code})"]
+    return failed
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--only", action="append", default=[],
+                    help="run mutations whose name contains this (repeatable)")
+    ap.add_argument("--python-only", action="store_true", help="skip the firmware mutations")
+    ap.add_argument("--all", action="store_true",
+                    help="also run the whole pytest suite on each mutation")
+    ap.add_argument("--list", action="store_true", help="list the mutations and exit")
+    ap.add_argument("--keep", action="store_true", help="keep the temporary copy")
+    args = ap.parse_args(argv)
+    chosen = [x for x in MUTATIONS
+              if (not args.only or any(o in x.name for o in args.only))
+              and not (args.python_only and x.firmware)]
+    tmp = Path(tempfile.mkdtemp(prefix="flyingbelt-mutations-"))
+    root = tmp / "repo"
+    shutil.copytree(REPO, root, ignore=IGNORE)
+    env = {**os.environ, "PYTHONPATH": str(root), "FLYINGBELT_QUICK": "1", "MPLBACKEND": "Agg"}
+    try:
+        if args.list:
+            for x in chosen:
+                r = resolve(root, x)
+                print(f"{x.name:34} {x.area:9} {r if isinstance(r, str) else 'applies'}")
+            return 0
+        code, where = run([sys.executable, "-c", "import flyingbelt; print(flyingbelt.__file__)"],
+                          root, env)
+        if code != 0 or not where.strip().startswith(str(root)):
+            print(f"the copy's package is not the one imported: {where.strip()}", file=sys.stderr)
+            return 2
+        if any(x.firmware for x in chosen):
+            ok, log = build_firmware(root, env)
+            if not ok or not ctest(root, env):
+                print(f"the unmutated firmware does not build or pass ctest:\n{log}",
+                      file=sys.stderr)
+                return 2
+        rows = []
+        for i, x in enumerate(chosen, 1):
+            t0 = time.time()
+            edits = resolve(root, x)
+            print(f"[{i}/{len(chosen)}] {x.name} ...", file=sys.stderr, flush=True)
+            if isinstance(edits, str):
+                rows.append((x, "stale", edits))
+                continue
+            saved = {f: f.read_text() for f, _, _ in edits}
+            try:
+                for f, old, new in edits:
+                    f.write_text(f.read_text().replace(old, new, 1))
+                caught: list[str] = []
+                verdict = None
+                if x.firmware:
+                    ok, log = build_firmware(root, env)
+                    if not ok:
+                        verdict = "build fails"
+                    elif not ctest(root, env):
+                        caught.append("ctest")
+                if verdict is None:
+                    caught += pytest_files(root, env, list(x.tests), [])
+                    if args.all:
+                        suite = pytest_files(root, env, [""], ["-n", "2", "--dist", "loadfile"])
+                        caught += [f"suite: {s}" for s in suite if s not in caught]
+                    verdict = "yes" if caught else "NO"
+                rows.append((x, verdict, ", ".join(caught) or "-"))
+            finally:
+                for f, text in saved.items():
+                    f.write_text(text)
+                    os.utime(f)  # newer than any build or numba cache made from the mutant
+                if x.firmware:
+                    build_firmware(root, env)
+            print(f"    {rows[-1][1]} ({time.time() - t0:.0f} s)", file=sys.stderr, flush=True)
+        print("| mutation | area | caught? | by which tests |")
+        print("| --- | --- | --- | --- |")
+        for x, verdict, by in rows:
+            print(f"| {x.description} (`{x.name}`) | {x.area} | {verdict} | {by} |")
+        gaps = sum(v == "NO" for _, v, _ in rows)
+        stale = sum(v == "stale" for _, v, _ in rows)
+        print(f"\n{len(rows)} mutations: {len(rows) - gaps - stale} caught or refused by the "
+              f"build, {gaps} not caught, {stale} stale")
+        return 1 if gaps else 0
+    finally:
+        if args.keep:
+            print(f"copy kept in {root}", file=sys.stderr)
+        else:
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
