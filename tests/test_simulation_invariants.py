@@ -77,6 +77,23 @@ def test_small_moves_agree_with_linear_model(paper, kappa_deg):
         assert err <= 1e-4, name
 
 
+def test_linear_nutation_is_the_odd_part_of_the_nonlinear(paper):
+    # κ = 40°: the buckle is off the cables' mirror plane and α → ϑ2 has a first-order gain.
+    # The nonlinear nutation also has a second-order part (even in the move): half the
+    # difference of a move and its mirror, ±1°, keeps the odd part, which the linear model is.
+    from flyingbelt.model.linear import linearize
+
+    belt = paper.replace(kappa_rad=40 * DEG)
+    lin = linearize(belt)
+    a = 1.0 * DEG
+    up, down = (simulate(belt, ramp(0.0, s * a, a / 3.0), 20.0) for s in (1, -1))
+    np.testing.assert_array_equal(up.t, down.t)
+    y = lin.step(up.t, up.alpha[0])["theta2"]
+    odd = (up.theta2 - down.theta2) / 2
+    assert np.max(np.abs(y)) > 1e-6  # a gain to check
+    assert np.max(np.abs(odd - y)) <= 1e-3 * np.max(np.abs(y))
+
+
 def test_nutation_is_second_order_for_a_mirror_symmetric_belt(paper, paper_linear):
     # κ = 0: α is odd under the mirror y → −y, the tilt magnitude even: the linear gain from α
     # to ϑ2 vanishes and the nutation grows as the move squared (the paper's "centrifugal" cause)
