@@ -15,6 +15,7 @@ not in the code any more: the code changed; update the mutation) or ``build fail
     .venv/bin/python tests/mutations.py --python-only   # skip the firmware (C++) ones
     .venv/bin/python tests/mutations.py --only follower --only home
     .venv/bin/python tests/mutations.py --all           # also the whole pytest suite each time
+    .venv/bin/python tests/mutations.py --no-x          # every catching test, not the first
     .venv/bin/python tests/mutations.py --list          # the mutations and whether they apply
 
 A file may be a glob (``firmware/core/*.cpp``): the old text must occur exactly once in
@@ -250,12 +251,14 @@ def ctest(root: Path, env: dict) -> bool:
     return code == 0
 
 
-def pytest_files(root: Path, env: dict, files: list[str], extra: list[str]) -> list[str]:
-    """The failing tests, each file run with -x (so at most the first per file)."""
+def pytest_files(root: Path, env: dict, files: list[str], extra: list[str],
+                 stop_first: bool = True) -> list[str]:
+    """The failing tests, each file run with -x (so at most the first per file) unless not
+    ``stop_first``."""
     failed = []
     for f in files:
-        cmd = [sys.executable, "-m", "pytest", f"tests/{f}", "-x", "-q", "-p", "no:cacheprovider",
-               "-rfE", *extra]
+        cmd = [sys.executable, "-m", "pytest", f"tests/{f}", *(["-x"] if stop_first else []),
+               "-q", "-p", "no:cacheprovider", "-rfE", *extra]
         code, out = run(cmd, root, env)
         if code == 0:
             continue
@@ -272,6 +275,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--all", action="store_true",
                     help="also run the whole pytest suite on each mutation")
     ap.add_argument("--list", action="store_true", help="list the mutations and exit")
+    ap.add_argument("--no-x", action="store_true",
+                    help="run each test file to its end: list every test that catches")
     ap.add_argument("--keep", action="store_true", help="keep the temporary copy")
     args = ap.parse_args(argv)
     chosen = [x for x in MUTATIONS
@@ -319,7 +324,7 @@ def main(argv: list[str] | None = None) -> int:
                     elif not ctest(root, env):
                         caught.append("ctest")
                 if verdict is None:
-                    caught += pytest_files(root, env, list(x.tests), [])
+                    caught += pytest_files(root, env, list(x.tests), [], not args.no_x)
                     if args.all:
                         suite = pytest_files(root, env, [""], ["-n", "2", "--dist", "loadfile"])
                         caught += [f"suite: {s}" for s in suite if s not in caught]

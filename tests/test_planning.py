@@ -127,3 +127,19 @@ def test_stepper_keeps_the_acceleration_limit_on_a_reference_beyond_it():
     assert np.max(np.abs(v)) <= v_max * (1 + 1e-9)
     assert rep.limited_s >= 0.05  # it could not track while the reference accelerated
     assert x[-1] == pytest.approx(round(math.pi / step) * step, abs=step / 2)
+
+
+def test_follower_never_tracks_beyond_the_speed_limit():
+    # a reference that speeds up within the acceleration limit to 1.4× the speed limit: the
+    # follower tracks up to the limit, then falls back and holds the limit until it can stop
+    v_max, a_max, dt = 5000.0, 20000.0, 0.01
+    inc = np.concatenate([np.arange(0, 70, 2), np.full(40, 70), np.arange(70, 0, -2),
+                          np.zeros(100)])
+    target = np.cumsum(inc).astype(float)
+    pos, limited = follow_steps(target, np.full(target.size, target[-1]), v_max, a_max, dt)
+    v = _speeds(target[0], pos, dt)
+    assert np.max(np.abs(v)) <= v_max * (1 + 1e-9)
+    assert np.max(np.abs(v)) >= 0.99 * v_max  # it does run at the limit
+    assert np.max(np.abs(np.diff(np.concatenate([[0.0], v])))) <= a_max * dt * (1 + 1e-6)
+    assert limited >= int(np.sum(inc * 100 > v_max))
+    assert pos[-1] == pytest.approx(target[-1], abs=0.5) and v[-1] == 0.0
