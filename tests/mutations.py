@@ -85,9 +85,9 @@ MUTATIONS: list[Mutation] = [
       "return cls(2 * xi * params.m2_kg * w_swing, xi * j_o2 * w_torsion)",
       ["test_simulation_invariants.py"],
       "Damping.modal gives half the torsion drag it claims"),
+    # (the sign of the s·∂r33 term of ϑ2's row would be nearly equivalent: s·∂r33 ~ s²)
     m("tilt-output-sign", "model", "flyingbelt/model/linear.py",
-      "d_theta = (r33 * ds - s * J[4]) / (s**2 + r33**2)",
-      "d_theta = (r33 * ds + s * J[4]) / (s**2 + r33**2)",
+      "ds = (r13 * J[2] + r23 * J[3]) / s", "ds = (r13 * J[2] - r23 * J[3]) / s",
       ["test_modes_closed_forms.py", "test_simulation_invariants.py"],
       "the linear output row of the nutation ϑ2 has a wrong sign"),
     # -- shaping -----------------------------------------------------------------------------

@@ -53,7 +53,7 @@ def plain_scene():
     return scene, list(scene.frames())
 
 
-@pytest.mark.parametrize("home_deg", [0.3 * 180 / math.pi, -150.0])
+@pytest.mark.parametrize("home_deg", [17.0, -150.0])
 def test_to_pixel_puts_home_at_its_image_angle(home_deg):
     h = math.radians(home_deg)
     cam = FisheyeCamera(home_rad=h)
