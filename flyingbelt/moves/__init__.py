@@ -1,0 +1,15 @@
+"""Move-aware shaping: every target increment routed by its size to one of K shapers.
+
+* ``router``: the K-FIR router (float64 model and the firmware's float32 arithmetic).
+* ``swing``: the turn's swing integrals and their gradients in the taps.
+* ``classes``: one move class's turn-robust shaper.
+* ``strategy``: ``MoveStrategy`` (shapers + edges), ``single``, ``move_aware``.
+* ``settle``: when a move has settled.
+* ``evaluate``: moves on the nonlinear model through the stepper model.
+"""
+
+from flyingbelt.moves.router import RouterStream, route_filter, route_index, split_targets
+from flyingbelt.moves.strategy import MoveStrategy, move_aware, single
+
+__all__ = ["MoveStrategy", "RouterStream", "move_aware", "route_filter", "route_index",
+           "single", "split_targets"]

@@ -1,0 +1,66 @@
+"""A move-aware strategy: K shapers and the K − 1 move sizes that separate them.
+
+The default (``move_aware``): the paper's H2 shaper for increments up to ``edge`` (60°: there
+its turn residual is ≤ 0.024 per metre of CoM offset, ~0.25° of α − ε2), and one turn-robust
+class shaper (``moves.classes``) for everything larger.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from flyingbelt.modes import ModalSet
+from flyingbelt.moves.classes import design_class
+from flyingbelt.moves.router import check_edges, route_filter, route_index
+from flyingbelt.shaping import Shaper, design
+from flyingbelt.units import DEG
+
+DEFAULT_EDGE = 60 * DEG
+DEFAULT_SF_LARGE = 0.05
+
+
+@dataclass(frozen=True)
+class MoveStrategy:
+    """Shapers (one per class, smallest moves first) and the edges between classes [rad]."""
+
+    shapers: tuple[Shaper, ...]
+    edges_rad: tuple[float, ...]
+    name: str = "move_aware"
+
+    def __post_init__(self) -> None:
+        check_edges(self.edges_rad, len(self.shapers))
+        if len({s.ts_s for s in self.shapers}) != 1:
+            raise ValueError("all classes' shapers must share one Ts")
+
+    @property
+    def ts_s(self) -> float:
+        return self.shapers[0].ts_s
+
+    def shaper_for(self, move_rad: float) -> Shaper:
+        """The class shaper a single increment of ``move_rad`` is routed to."""
+        return self.shapers[route_index(move_rad, self.edges_rad)]
+
+    @property
+    def taps_per_tick(self) -> int:
+        """The FIR work per tick: Σ n_k multiply-adds."""
+        return sum(s.n for s in self.shapers)
+
+    def filter(self, targets: np.ndarray, initial: float | None = None) -> np.ndarray:
+        return route_filter(self.shapers, self.edges_rad, targets, initial)
+
+
+def single(shaper: Shaper, name: str | None = None) -> MoveStrategy:
+    """One shaper for every move (K = 1): the router reduces to the plain FIR."""
+    return MoveStrategy((shaper,), (), name or shaper.kind)
+
+
+def move_aware(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
+               edge_rad: float = DEFAULT_EDGE, s_f_large: float = DEFAULT_SF_LARGE,
+               max_move_rad: float = math.pi, spread: float = 0.05) -> MoveStrategy:
+    """K = 2: the plain H2 shaper up to ``edge_rad``, a class shaper for (edge, max_move]."""
+    small = design(modes, ts_s, s_f)
+    large = design_class(modes, ts_s, s_f_large, edge_rad, max_move_rad, spread)
+    return MoveStrategy((small, large), (edge_rad,), "move_aware")

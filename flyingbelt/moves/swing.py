@@ -1,0 +1,47 @@
+"""The turn's swing integrals I± of a shaped move, and their gradients in the taps.
+
+For taps h (cumulative a_m = Σ_{j<m} h_j, a_0 = 0) and a move D, the staircase reference
+α_m = D·a_m leaves the swing (per metre of the CoM offset, ``shaping.turns``)
+
+    I± = Σ_k (e^{iDa_{k+1}} − e^{iDa_k}) e^{∓iωt_k},    R = (|I₊| + |I₋|)/2.
+
+Summing by parts, Σ_k c_k (e_{k+1} − e_k) = Σ_m e_m (c_{m−1} − c_m) with c_{−1} = c_n = 0, and
+∂e_m/∂h_j = iD e_m [j < m], so ∂I/∂h_j = iD Σ_{m>j} e_m (c_{m−1} − c_m): one reversed
+cumulative sum per integral. These rows are what the move-class design linearises.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def swing_integrals(taps: np.ndarray, ts_s: float, move_rad: float, omega_rad_s: float
+                    ) -> tuple[complex, complex]:
+    """(I₊, I₋) of a move of ``move_rad`` through ``taps``."""
+    a = np.concatenate([[0.0], np.cumsum(taps)])
+    d = np.diff(np.exp(1j * move_rad * a))
+    t = np.arange(len(taps)) * ts_s
+    return complex(np.sum(d * np.exp(-1j * omega_rad_s * t))), \
+        complex(np.sum(d * np.exp(1j * omega_rad_s * t)))
+
+
+def swing_gradients(taps: np.ndarray, ts_s: float, move_rad: float, omega_rad_s: float
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """(∂I₊/∂h, ∂I₋/∂h): complex rows, one entry per tap."""
+    a = np.concatenate([[0.0], np.cumsum(taps)])
+    e = np.exp(1j * move_rad * a)
+    t = np.arange(len(taps)) * ts_s
+    out = []
+    for sign in (-1.0, 1.0):
+        c = np.concatenate([[0.0], np.exp(sign * 1j * omega_rad_s * t), [0.0]])
+        g = e * (c[:-1] - c[1:])
+        tail = np.cumsum(g[::-1])[::-1]  # Σ_{m' ≥ m}
+        out.append(1j * move_rad * tail[1:])
+    return out[0], out[1]
+
+
+def swing_residual(taps: np.ndarray, ts_s: float, move_rad: float, omega_rad_s: float
+                   ) -> float:
+    """R = (|I₊| + |I₋|)/2 (equal to ``shaping.turns.turn_residual``)."""
+    i_plus, i_minus = swing_integrals(taps, ts_s, move_rad, omega_rad_s)
+    return (abs(i_plus) + abs(i_minus)) / 2
