@@ -21,6 +21,7 @@ from flyingbelt.planning import constant_velocity, stepper
 from flyingbelt.scenarios import Scenario
 
 TS_S = 0.01
+DEFAULT_SCENARIO = Scenario()  # the firmware's defaults: follower, 180°/s, 720°/s²
 
 
 def step_targets(t: np.ndarray, moves: list[tuple[float, float]]) -> np.ndarray:
@@ -49,7 +50,7 @@ def reference(strategy, t: np.ndarray, targets: np.ndarray, sc: Scenario) -> np.
 
 
 def run_targets(params: BeltParams, strategy, moves: list[tuple[float, float]],
-                t_end_s: float, sc: Scenario = Scenario()) -> SimResult:
+                t_end_s: float, sc: Scenario = DEFAULT_SCENARIO) -> SimResult:
     """Simulate the belt following the timed targets ``moves`` under ``strategy``."""
     t = np.arange(0.0, t_end_s + TS_S / 2, TS_S)
     targets = step_targets(t, moves)
@@ -62,7 +63,7 @@ def run_targets(params: BeltParams, strategy, moves: list[tuple[float, float]],
 
 
 def settle_move(params: BeltParams, strategy, move_rad: float, t_end_s: float = 20.0,
-                sc: Scenario = Scenario()) -> MoveSettle:
+                sc: Scenario = DEFAULT_SCENARIO) -> MoveSettle:
     """A rest-to-rest move of ``move_rad`` at t = 0: its settle time and residuals."""
     if not (math.isfinite(move_rad) and move_rad != 0):
         raise ValueError(f"move_rad must be finite and non-zero, got {move_rad!r}")

@@ -6,8 +6,9 @@ A move to ``target`` has settled at the first time T after which, for the rest o
 * |(α − ε2) − (α − ε2)_rest| ≤ tol (the buckle faces where the rotor does: swing and twist),
 * |twist − twist_rest| ≤ tol (the belt's own yaw relative to the rotor),
 
-with tol = 0.5° by default. ``math.inf`` if the last sample is outside: the run cannot tell
-that it stays, so it has not settled.
+with tol = 0.5° by default. ``math.inf`` if it is not inside for at least the last
+``hold_s`` of the run (default 5 s, longer than two swing periods): the run cannot tell that it
+stays, so it has not settled.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ import numpy as np
 from flyingbelt.units import DEG, rad2deg
 
 SETTLE_TOL_RAD = 0.5 * DEG
+HOLD_S = 5.0
 
 
 def settled_from(t: np.ndarray, y: np.ndarray, tol: float) -> float:
@@ -52,16 +54,18 @@ def twist(res) -> np.ndarray:
 
 
 def move_settle(res, target_rad: float, tol: float = SETTLE_TOL_RAD,
-                window_from_s: float | None = None) -> MoveSettle:
+                window_from_s: float | None = None, hold_s: float = HOLD_S) -> MoveSettle:
     """The settle time of a simulated move and the pk-pk residuals from ``window_from_s``
-    (default: the settle time; the last 5 s of the run if it never settles)."""
+    (default: the settle time; the last ``hold_s`` of the run if it never settles)."""
     alpha = res.alpha[0]
     tors = res.torsion_error - res.torsion_error[0]
     tw = twist(res) - twist(res)[0]
     t_settle = max(settled_from(res.t, alpha - target_rad, tol),
                    settled_from(res.t, tors, tol), settled_from(res.t, tw, tol))
+    if t_settle > res.t[-1] - hold_s:
+        t_settle = math.inf
     start = window_from_s if window_from_s is not None else \
-        (t_settle if math.isfinite(t_settle) else res.t[-1] - 5.0)
+        (t_settle if math.isfinite(t_settle) else res.t[-1] - hold_s)
     win = res.t >= start
     return MoveSettle(rad2deg(target_rad), t_settle, rad2deg(float(np.ptp(tors[win]))),
                       rad2deg(float(np.ptp(tw[win]))),

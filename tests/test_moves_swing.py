@@ -1,0 +1,50 @@
+"""The swing integrals' gradients, and class shapers designed for their own moves."""
+
+import math
+
+import numpy as np
+import pytest
+
+from flyingbelt.moves.classes import design_class, worst_residual
+from flyingbelt.moves.swing import swing_gradients, swing_integrals, swing_residual
+from flyingbelt.shaping import design
+from flyingbelt.shaping.turns import turn_residual
+
+
+@pytest.mark.parametrize("move", [0.3, 2.0, math.pi])
+def test_gradients_match_finite_differences(move):
+    rng = np.random.default_rng(3)
+    h = rng.random(60)
+    h /= h.sum()
+    gp, gm = swing_gradients(h, 0.01, move, 2.5)
+    for j in (0, 17, 59):
+        e = np.zeros_like(h)
+        e[j] = 1e-6
+        up, um = swing_integrals(h + e, 0.01, move, 2.5)
+        dp, dm = swing_integrals(h - e, 0.01, move, 2.5)
+        assert (up - dp) / 2e-6 == pytest.approx(gp[j], rel=1e-6)
+        assert (um - dm) / 2e-6 == pytest.approx(gm[j], rel=1e-6)
+
+
+def test_residual_equals_the_turn_closed_form():
+    h = np.random.default_rng(4).random(80)
+    h /= h.sum()
+    for move in (0.1, 1.0, math.pi):
+        assert swing_residual(h, 0.01, move, 2.6) == pytest.approx(
+            turn_residual(h, 0.01, move, 2.6), rel=1e-12)
+    assert swing_residual(np.array([1.0]), 0.01, 2.0, 2.6) == pytest.approx(
+        2 * math.sin(1.0), rel=1e-12)  # a bare step: |e^{iD} − 1|
+
+
+def test_a_class_shaper_beats_the_plain_one_on_its_moves(paper_linear):
+    modes = paper_linear.modal_set()
+    w = modes[0].omega
+    plain = design(modes, 0.01, 0.15)
+    large = design_class(modes, 0.01, 0.15, math.radians(60), math.pi, spread=0.05)
+    worst_plain = worst_residual(plain.taps, 0.01, math.radians(60), math.pi, [w], 0.05)
+    worst_large = worst_residual(large.taps, 0.01, math.radians(60), math.pi, [w], 0.05)
+    assert worst_large < 0.1 * worst_plain
+    assert large.residual_at_modes() == pytest.approx([0.0] * 3, abs=1e-8)  # zeros kept
+    assert 0.3 * w < large.meta["node_rad_s"] < w
+    with pytest.raises(ValueError, match="d_lo < d_hi"):
+        design_class(modes, 0.01, 0.15, 2.0, 1.0)
