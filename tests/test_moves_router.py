@@ -73,3 +73,14 @@ def test_bad_inputs_are_named():
         route_index(math.inf, [1.0])
     with pytest.raises(ValueError, match="share one Ts"):
         MoveStrategy((_shaper(3, 1, 0.01), _shaper(3, 2, 0.001)), (1.0,))
+
+
+def test_router_stream_is_the_per_class_streams_summed_in_float32():
+    shapers = [_shaper(5, 9), _shaper(40, 10), _shaper(90, 11)]
+    edges = [500.0, 2000.0]
+    x = _targets(12)  # whole steps: the class inputs are exact in float32, the outputs are not
+    u = split_targets(x, edges, 3, initial=x[0]).astype(np.float32)
+    outs = [s.stream(float(u[k][0]) if k == 0 else 0.0).run(u[k])
+            for k, s in enumerate(shapers)]
+    want = np.float32(np.float32(outs[0] + outs[1]) + outs[2])
+    assert np.array_equal(RouterStream(shapers, edges, initial=float(x[0])).run(x), want)

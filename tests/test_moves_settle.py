@@ -40,6 +40,8 @@ def test_the_slowest_criterion_sets_the_settle_time():
     bound = 6 + math.log(4)
     assert 5.0 < m.settle_s <= bound + 1e-3
     assert m.settle_s > bound - math.pi / 3  # within one half period of the envelope's crossing
+    late_twist = np.where((t > 0.5) & (t < 9), 1 * DEG, 0.0)
+    assert move_settle(_fake(t, alpha, tors, late_twist), target).settle_s == t[t >= 9][0]
     arrive = move_settle(_fake(t, alpha, 0 * t, 0 * t), target)
     assert arrive.settle_s == pytest.approx(4 * (1 - 0.5 / 90), abs=2e-3)
     stays = move_settle(_fake(t, alpha, 0.6 * DEG * np.cos(3 * t), 0 * t), target)
