@@ -13,7 +13,7 @@ import math
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from flyingbelt.modes import ModalSet
+from flyingbelt.modes import ModalSet, Mode
 from flyingbelt.shaping import InfeasibleShaperError, Shaper, design
 from flyingbelt.shaping.turns import NODE_RANGE, swing_omegas, turn_residual, with_nodes
 
@@ -31,11 +31,20 @@ def check_range(d_lo: float, d_hi: float) -> None:
         raise ValueError(f"a move class needs 0 ≤ d_lo < d_hi ≤ 2π [rad], got [{d_lo}, {d_hi}]")
 
 
+def raise_orders(modes: ModalSet, order: int, swing: str = "swing") -> ModalSet:
+    """``modes`` with every mode but the swing at robustness ``order`` at least (2: ZVDD)."""
+    return ModalSet(tuple(m if m.name.startswith(swing) else
+                          Mode(m.omega, m.xi, m.name, m.band, max(m.order, order))
+                          for m in modes))
+
+
 def design_class(modes: ModalSet, ts_s: float, s_f: float, d_lo: float, d_hi: float,
-                 spread: float = 0.05, swing: str = "swing") -> Shaper:
+                 spread: float = 0.05, swing: str = "swing", order: int = 0) -> Shaper:
     """The H2 shaper of ``modes`` plus one turn node below the swing, placed to minimise the
-    worst turn residual over moves in [d_lo, d_hi] and swing frequencies ±``spread``."""
+    worst turn residual over moves in [d_lo, d_hi] and swing frequencies ±``spread``.
+    ``order`` ≥ 2 makes the other modes (the torsion) ZVDD-robust, at ~½ period's length."""
     check_range(d_lo, d_hi)
+    modes = raise_orders(modes, order, swing)
     omegas = swing_omegas(modes, swing)
     w_s = min(omegas)
     lo, hi = NODE_RANGE[0] * w_s, NODE_RANGE[1] * w_s

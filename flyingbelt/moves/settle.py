@@ -22,6 +22,7 @@ from flyingbelt.units import DEG, rad2deg
 
 SETTLE_TOL_RAD = 0.5 * DEG
 HOLD_S = 5.0
+ARRIVED_RAD = 0.01 * DEG
 
 
 def settled_from(t: np.ndarray, y: np.ndarray, tol: float) -> float:
@@ -56,7 +57,8 @@ def twist(res) -> np.ndarray:
 def move_settle(res, target_rad: float, tol: float = SETTLE_TOL_RAD,
                 window_from_s: float | None = None, hold_s: float = HOLD_S) -> MoveSettle:
     """The settle time of a simulated move and the pk-pk residuals from ``window_from_s``
-    (default: the settle time; the last ``hold_s`` of the run if it never settles)."""
+    (default: the rotor's arrival, α within 0.01° of its final value for good, as
+    ``scenarios`` measures; the last ``hold_s`` of the run if it never arrives)."""
     alpha = res.alpha[0]
     tors = res.torsion_error - res.torsion_error[0]
     tw = twist(res) - twist(res)[0]
@@ -64,8 +66,9 @@ def move_settle(res, target_rad: float, tol: float = SETTLE_TOL_RAD,
                    settled_from(res.t, tors, tol), settled_from(res.t, tw, tol))
     if t_settle > res.t[-1] - hold_s:
         t_settle = math.inf
+    arrived = settled_from(res.t, alpha - alpha[-1], ARRIVED_RAD)
     start = window_from_s if window_from_s is not None else \
-        (t_settle if math.isfinite(t_settle) else res.t[-1] - hold_s)
+        (arrived if math.isfinite(arrived) else res.t[-1] - hold_s)
     win = res.t >= start
     return MoveSettle(rad2deg(target_rad), t_settle, rad2deg(float(np.ptp(tors[win]))),
                       rad2deg(float(np.ptp(tw[win]))),

@@ -62,8 +62,11 @@ def single(shaper: Shaper, name: str | None = None) -> MoveStrategy:
 
 def move_aware(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
                edge_rad: float = DEFAULT_EDGE, s_f_large: float = DEFAULT_SF_LARGE,
-               max_move_rad: float = math.pi, spread: float = 0.05) -> MoveStrategy:
-    """K = 2: the plain H2 shaper up to ``edge_rad``, a class shaper for (edge, max_move]."""
+               max_move_rad: float = math.pi, spread: float = 0.05, order: int = 0
+               ) -> MoveStrategy:
+    """K = 2: the plain H2 shaper up to ``edge_rad``, a class shaper for (edge, max_move]
+    (``order`` = 2: its torsion ZVDD-robust, for true frequencies further off)."""
     small = design(modes, ts_s, s_f)
-    large = design_class(modes, ts_s, s_f_large, edge_rad, max_move_rad, spread)
-    return MoveStrategy((small, large), (edge_rad,), "move_aware")
+    large = design_class(modes, ts_s, s_f_large, edge_rad, max_move_rad, spread, order=order)
+    name = "move_aware" if order < 2 else "move_aware_robust"
+    return MoveStrategy((small, large), (edge_rad,), name)

@@ -1,0 +1,102 @@
+"""Move-aware shaping measured on the nonlinear model through the stepper model (the firmware's
+follower at 180°/s, 720°/s²): settle time against move size for constant velocity, h2, h2_turns,
+move_aware and move_aware_robust; the 180° residual vs constant velocity; belts whose true
+frequencies are ±5 % off the design; targets that arrive mid-move; and the design wall time
+(median of 3, with the plain H2 design as the baseline, median of 5).
+
+Run: PYTHONPATH=$PWD .venv/bin/python benchmarks/moves.py   (about 3 min here)
+"""
+
+import math
+import sys
+import warnings
+
+import numpy as np
+from timing import median_time
+from tqdm import tqdm
+
+from flyingbelt import load_belt, quick
+from flyingbelt.model.linear import linearize
+from flyingbelt.moves import sweeps
+from flyingbelt.moves.strategy import move_aware, single
+from flyingbelt.shaping import design
+from flyingbelt.units import DEG
+
+MOVES = [1, 2, 5, 10, 15, 20, 30, 40, 45, 50, 55, 60, 65, 70, 80, 90, 100, 120, 135, 150, 165,
+         180]
+
+
+def _s(v: float) -> str:
+    return "never" if math.isinf(v) else f"{v:.2f}"
+
+
+def main() -> None:
+    warnings.simplefilter("ignore")
+    belt = load_belt()
+    modes = linearize(belt).modal_set()
+    t_design, strats = median_time(lambda: sweeps.strategies(modes, robust=True),
+                                   runs=1 if quick() else 3)
+    t_h2, _ = median_time(lambda: design(modes, 0.01, 0.15))
+    ma = strats["move_aware"]
+    print(f"designing the strategies: {t_design:.2f} s (median of 3); the plain H2 alone: "
+          f"{1e3 * t_h2:.1f} ms")
+    for name, s in strats.items():
+        if name == "constant_velocity":
+            continue
+        print(f"  {name}: classes {[f'{sh.duration_s:.2f} s' for sh in s.shapers]}, edges "
+              f"{[round(e / DEG) for e in s.edges_rad]} deg, {s.taps_per_tick} taps per tick")
+    moves = [5, 45, 180] if quick() else MOVES
+    with tqdm(total=len(moves) * len(strats), desc="settle curve", file=sys.stderr) as bar:
+        curve = sweeps.settle_curve(belt, strats, moves, progress=bar)
+    print("\nsettle time [s] (0.5°: α arrived, α − ε2 and twist, for ≥ 5 s of a 20 s run) and "
+          "α − ε2 pk-pk after the rotor arrived (0.01°) [deg]")
+    print("move [deg] | " + " | ".join(f"{n:>17}" for n in strats))
+    for i, d in enumerate(moves):
+        cells = [f"{_s(curve[n][i].settle_s):>6} {curve[n][i].torsion_pkpk_deg:8.3f}°"
+                 for n in strats]
+        print(f"{d:10g} | " + " | ".join(f"{c:>17}" for c in cells))
+    h2_len = strats["h2"].shapers[0].duration_s
+    small = [i for i, d in enumerate(moves) if d <= 45]
+    worst_small = max(curve["move_aware"][i].settle_s for i in small)
+    i180 = moves.index(180)
+    shaped_names = [n for n in strats if n != "constant_velocity"]
+    cv = curve["constant_velocity"][i180].torsion_pkpk_deg
+    print(f"\nmoves ≤ 45°: move_aware settles by {_s(worst_small)} s (goal ≤ the H2 length "
+          f"{h2_len:.2f} s)")
+    settled_all = [moves[i] for i, m in enumerate(curve["move_aware"]) if math.isinf(m.settle_s)]
+    print(f"moves that never settle under move_aware: {settled_all or 'none'}")
+    for n in shaped_names:
+        m = curve[n][i180]
+        print(f"180°, {n}: settles at {_s(m.settle_s)} s (goal ≤ 5.4 s), α − ε2 "
+              f"{m.torsion_pkpk_deg:.3f}° pk-pk = {cv / m.torsion_pkpk_deg:.0f}× below constant "
+              f"velocity (goal ≥ 100×), twist {m.twist_pkpk_deg:.3f}°")
+    factors = [0.95, 1.05] if quick() else [0.95, 0.975, 1.0, 1.025, 1.05]
+    shaped = {n: s for n, s in strats.items() if n != "constant_velocity"}
+    with tqdm(total=len(factors) * len(shaped), desc="true frequencies", file=sys.stderr) as bar:
+        rob = sweeps.true_frequencies(belt, shaped, factors, progress=bar)
+    print("\n180° on belts whose frequencies are off the design: α − ε2 / twist pk-pk after the "
+          "rotor arrived [deg] (goal ≤ 1°)")
+    for n, rows in rob.items():
+        print(f"{n:>10}: " + ", ".join(f"{100 * (r - 1):+.1f} %: {m.torsion_pkpk_deg:.2f} / "
+                                       f"{m.twist_pkpk_deg:.2f}" for r, m in rows))
+    cases = {"180° then 150° at 2 s (a −30° increment: the small class)": [(0.0, math.pi),
+                                                                           (2.0, 150 * DEG)],
+             "180° then 90° at 2 s (−90°: the large class)": [(0.0, math.pi), (2.0, 90 * DEG)],
+             "40° then 120° at 1 s (+80°: the large class)": [(0.0, 40 * DEG), (1.0, 120 * DEG)]}
+    print("\nstreamed targets (settle from t = 0 on the last target; α − ε2 pk-pk after arrival):")
+    for label, mv in cases.items():
+        got = sweeps.streamed(belt, shaped, mv)
+        print(f"  {label}: " + ", ".join(f"{n} {_s(m.settle_s)} s {m.torsion_pkpk_deg:.2f}°"
+                                         for n, m in got.items()))
+    steep = single(move_aware(modes, s_f_large=0.05).shapers[1], "large class, s_f 0.05")
+    m = sweeps.settle_move(belt, steep, math.pi)
+    print(f"\nwhy s_f = 0.15 for the large class: at s_f = 0.05 it is "
+          f"{steep.shapers[0].duration_s:.2f} s long but 180° leaves {m.torsion_pkpk_deg:.2f}° "
+          f"α − ε2 and {m.twist_pkpk_deg:.2f}° twist (settles {_s(m.settle_s)} s): its steeper "
+          f"taps exceed what the follower tracks at 720°/s²")
+    print(f"move_aware's router: {ma.taps_per_tick} multiply-adds per tick at most "
+          f"({np.sum([s.n for s in ma.shapers]) * 4 / 1024:.1f} KiB of float32 taps)")
+
+
+if __name__ == "__main__":
+    main()

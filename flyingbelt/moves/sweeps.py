@@ -1,0 +1,75 @@
+"""The figures of move-aware shaping: settle time against move size, robustness to the true
+frequencies, and streamed targets — for constant velocity, h2, h2_turns and move_aware."""
+
+from __future__ import annotations
+
+import math
+
+from flyingbelt.model.linear import linearize
+from flyingbelt.modes import ModalSet
+from flyingbelt.moves.evaluate import run_targets, settle_move
+from flyingbelt.moves.settle import MoveSettle, move_settle
+from flyingbelt.moves.strategy import MoveStrategy, move_aware, single
+from flyingbelt.params import BeltParams
+from flyingbelt.shaping import design
+from flyingbelt.shaping.turns import design_for_turns
+from flyingbelt.units import DEG
+
+NAMES = ("constant_velocity", "h2", "h2_turns", "move_aware")
+
+
+def strategies(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15, robust: bool = False
+               ) -> dict:
+    """The four strategies compared: {name: "constant_velocity" | MoveStrategy}; with
+    ``robust`` also ``move_aware_robust`` (its large class ZVDD on the torsion)."""
+    extra = {"move_aware_robust": move_aware(modes, ts_s, s_f, order=2)} if robust else {}
+    return {"constant_velocity": "constant_velocity",
+            "h2": single(design(modes, ts_s, s_f), "h2"),
+            "h2_turns": single(design_for_turns(modes, ts_s, s_f, math.pi, 0.02), "h2_turns"),
+            "move_aware": move_aware(modes, ts_s, s_f), **extra}
+
+
+def settle_curve(params: BeltParams, strats: dict, moves_deg, t_end_s: float = 20.0,
+                 progress=None) -> dict[str, list[MoveSettle]]:
+    """{strategy: [settle of a rest-to-rest move of each size]}."""
+    out: dict[str, list[MoveSettle]] = {name: [] for name in strats}
+    for d in moves_deg:
+        for name, s in strats.items():
+            out[name].append(settle_move(params, s, d * DEG, t_end_s))
+            if progress is not None:
+                progress.update(1)
+    return out
+
+
+def shaper_end_s(strategy, move_rad: float) -> float:
+    """When a single move's reference stops changing: the shaper's length (3 s + the rate
+    limiter's time for constant velocity at 60°/s)."""
+    if isinstance(strategy, MoveStrategy):
+        return strategy.shaper_for(move_rad).duration_s
+    return abs(move_rad) / (60 * DEG)
+
+
+def true_frequencies(params: BeltParams, strats: dict, factors, move_deg: float = 180.0,
+                     t_end_s: float = 20.0, progress=None
+                     ) -> dict[str, list[tuple[float, MoveSettle]]]:
+    """Everything planned for ``params``, run on belts whose frequencies are × ``factor``
+    (cables of l/factor²). Residuals are pk-pk after the shaper's end.
+    {strategy: [(true torsion ω / design ω, settle)]}."""
+    torsion = linearize(params).modal_set()[-1].omega
+    out: dict[str, list[tuple[float, MoveSettle]]] = {name: [] for name in strats}
+    for f in factors:
+        belt = params.replace(cable_lengths_m=tuple(lc / f**2 for lc in params.cable_lengths_m))
+        ratio = linearize(belt).modal_set()[-1].omega / torsion
+        for name, s in strats.items():
+            res = run_targets(belt, s, [(0.0, move_deg * DEG)], t_end_s)
+            out[name].append((ratio, move_settle(res, move_deg * DEG)))
+            if progress is not None:
+                progress.update(1)
+    return out
+
+
+def streamed(params: BeltParams, strats: dict, moves: list[tuple[float, float]],
+             t_end_s: float = 25.0) -> dict[str, MoveSettle]:
+    """Targets arriving mid-move: settle (from t = 0) on the last target, per strategy."""
+    return {name: move_settle(run_targets(params, s, moves, t_end_s), moves[-1][1])
+            for name, s in strats.items() if isinstance(s, MoveStrategy)}
