@@ -17,6 +17,7 @@ import numpy as np
 
 from flyingbelt.modes import ModalSet
 from flyingbelt.moves.classes import design_class
+from flyingbelt.moves.direct import design_direct
 from flyingbelt.moves.router import check_edges, route_filter, route_index
 from flyingbelt.shaping import Shaper, design
 from flyingbelt.units import DEG
@@ -70,3 +71,19 @@ def move_aware(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
     large = design_class(modes, ts_s, s_f_large, edge_rad, max_move_rad, spread, order=order)
     name = "move_aware" if order < 2 else "move_aware_robust"
     return MoveStrategy((small, large), (edge_rad,), name)
+
+
+#: Taps of the direct class shaper for 180° at 180°/s, 720°/s² (the shortest length, in steps
+#: of 5 taps, whose SCP converged on the paper's belt: ``benchmarks/moves.py`` reports it).
+DIRECT_TAPS = 580
+
+
+def move_aware_direct(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
+                      edge_rad: float = DEFAULT_EDGE, max_move_rad: float = math.pi,
+                      limits: tuple[float, float] = (180 * DEG, 720 * DEG),
+                      n_taps: int = DIRECT_TAPS) -> MoveStrategy:
+    """K = 2: the plain H2 shaper up to ``edge_rad``; above it the direct class shaper
+    (``moves.direct``: the swing cancelled at ``max_move_rad`` within the stage's limits)."""
+    small = design(modes, ts_s, s_f)
+    large, _ = design_direct(modes, ts_s, n_taps, max_move_rad, max_move_rad, *limits)
+    return MoveStrategy((small, large), (edge_rad,), "move_aware_direct")

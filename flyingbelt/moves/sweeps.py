@@ -9,7 +9,7 @@ from flyingbelt.model.linear import linearize
 from flyingbelt.modes import ModalSet
 from flyingbelt.moves.evaluate import run_targets, settle_move
 from flyingbelt.moves.settle import MoveSettle, move_settle
-from flyingbelt.moves.strategy import MoveStrategy, move_aware, single
+from flyingbelt.moves.strategy import MoveStrategy, move_aware, move_aware_direct, single
 from flyingbelt.params import BeltParams
 from flyingbelt.shaping import design
 from flyingbelt.shaping.turns import design_for_turns
@@ -18,11 +18,14 @@ from flyingbelt.units import DEG
 NAMES = ("constant_velocity", "h2", "h2_turns", "move_aware")
 
 
-def strategies(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15, robust: bool = False
-               ) -> dict:
+def strategies(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15, robust: bool = False,
+               direct: bool = False) -> dict:
     """The four strategies compared: {name: "constant_velocity" | MoveStrategy}; with
-    ``robust`` also ``move_aware_robust`` (its large class ZVDD on the torsion)."""
+    ``robust`` also ``move_aware_robust`` (its large class ZVDD on the torsion), with
+    ``direct`` also ``move_aware_direct`` (its large class from ``moves.direct``)."""
     extra = {"move_aware_robust": move_aware(modes, ts_s, s_f, order=2)} if robust else {}
+    if direct:
+        extra["move_aware_direct"] = move_aware_direct(modes, ts_s, s_f)
     return {"constant_velocity": "constant_velocity",
             "h2": single(design(modes, ts_s, s_f), "h2"),
             "h2_turns": single(design_for_turns(modes, ts_s, s_f, math.pi, 0.02), "h2_turns"),
