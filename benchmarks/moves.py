@@ -1,8 +1,8 @@
 """Move-aware shaping measured on the nonlinear model through the stepper model (the firmware's
 follower at 180°/s, 720°/s²): settle time against move size for constant velocity, h2, h2_turns,
-move_aware and move_aware_robust; the 180° residual vs constant velocity; belts whose true
-frequencies are ±5 % off the design; targets that arrive mid-move; and the design wall time
-(median of 3, with the plain H2 design as the baseline, median of 5).
+move_aware, move_aware_robust and move_aware_direct; the 180° residual vs constant velocity;
+belts whose true frequencies are ±5 % off the design; targets that arrive mid-move; and the design
+wall time (median of 3, with the plain H2 design as the baseline, median of 5).
 
 Run: PYTHONPATH=$PWD .venv/bin/python benchmarks/moves.py   (about 3 min here)
 """
@@ -34,7 +34,7 @@ def main() -> None:
     warnings.simplefilter("ignore")
     belt = load_belt()
     modes = linearize(belt).modal_set()
-    t_design, strats = median_time(lambda: sweeps.strategies(modes, robust=True),
+    t_design, strats = median_time(lambda: sweeps.strategies(modes, robust=True, direct=True),
                                    runs=1 if quick() else 3)
     t_h2, _ = median_time(lambda: design(modes, 0.01, 0.15))
     ma = strats["move_aware"]
