@@ -48,3 +48,16 @@ def test_a_class_shaper_beats_the_plain_one_on_its_moves(paper_linear):
     assert 0.3 * w < large.meta["node_rad_s"] < w
     with pytest.raises(ValueError, match="d_lo < d_hi"):
         design_class(modes, 0.01, 0.15, 2.0, 1.0)
+
+
+def test_three_equal_steps_cancel_the_swing_of_a_half_turn():
+    # impulses at 0, T, 2T (T = π/ω): I± = Δw₀ − Δw₁ + Δw₂ with w = e^{iα}; 60° steps make
+    # Δw₁ = −1 = Δw₀ + Δw₂, so I± = 0 — while the linear ZVD split (¼, ½, ¼) leaves a swing
+    ts, half = 1e-3, 1000
+    omega = math.pi / (half * ts)
+    thirds, zvd = np.zeros(2 * half + 1), np.zeros(2 * half + 1)
+    thirds[[0, half, 2 * half]] = 1 / 3
+    zvd[[0, half, 2 * half]] = [0.25, 0.5, 0.25]
+    assert swing_residual(thirds, ts, math.pi, omega) < 1e-12
+    assert swing_residual(zvd, ts, math.pi, omega) > 0.1
+    assert swing_residual(zvd, ts, 1e-3, omega) < 1e-8  # ZVD: linear, right for small moves
