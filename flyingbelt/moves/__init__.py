@@ -2,8 +2,11 @@
 
 * ``router``: the K-FIR router (float64 model and the firmware's float32 arithmetic).
 * ``swing``: the turn's swing integrals and their gradients in the taps.
-* ``classes``: one move class's turn-robust shaper.
-* ``strategy``: ``MoveStrategy`` (shapers + edges), ``single``, ``move_aware``.
+* ``classes``: one move class's turn-robust shaper (a turn node placed for its moves).
+* ``direct``: a class shaper from the swing's own conditions, within the stage's limits.
+* ``strategy``: ``MoveStrategy`` (shapers + edges), ``single``, ``move_aware``,
+  ``move_aware_direct``.
+* ``sweeps``: the settle curve, true-frequency and streamed-target figures.
 * ``settle``: when a move has settled.
 * ``evaluate``: moves on the nonlinear model through the stepper model.
 """
