@@ -1,0 +1,89 @@
+"""A move-aware strategy: K shapers and the K − 1 move sizes that separate them.
+
+The default (``move_aware``): the paper's H2 shaper for increments up to ``edge`` (60°: there
+its turn residual is ≤ 0.024 per metre of CoM offset, ~0.25° of α − ε2), and one turn-robust
+class shaper (``moves.classes``, s_f = 0.15, its node placed for 60°..180° and swing
+frequencies ±5 %) for everything larger. Smaller s_f shortens that shaper (0.05: 5.87 s instead
+of 6.43 s) but its steeper taps are more than the follower can track at 720°/s²: 2.2° of twist
+after 180° (``benchmarks/moves.py`` measures both).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from flyingbelt.modes import ModalSet
+from flyingbelt.moves.classes import design_class
+from flyingbelt.moves.direct import design_direct
+from flyingbelt.moves.router import check_edges, route_filter, route_index
+from flyingbelt.shaping import Shaper, design
+from flyingbelt.units import DEG
+
+DEFAULT_EDGE = 60 * DEG
+DEFAULT_SF_LARGE = 0.15
+
+
+@dataclass(frozen=True)
+class MoveStrategy:
+    """Shapers (one per class, smallest moves first) and the edges between classes [rad]."""
+
+    shapers: tuple[Shaper, ...]
+    edges_rad: tuple[float, ...]
+    name: str = "move_aware"
+
+    def __post_init__(self) -> None:
+        check_edges(self.edges_rad, len(self.shapers))
+        if len({s.ts_s for s in self.shapers}) != 1:
+            raise ValueError("all classes' shapers must share one Ts")
+
+    @property
+    def ts_s(self) -> float:
+        return self.shapers[0].ts_s
+
+    def shaper_for(self, move_rad: float) -> Shaper:
+        """The class shaper a single increment of ``move_rad`` is routed to."""
+        return self.shapers[route_index(move_rad, self.edges_rad)]
+
+    @property
+    def taps_per_tick(self) -> int:
+        """The FIR work per tick: Σ n_k multiply-adds."""
+        return sum(s.n for s in self.shapers)
+
+    def filter(self, targets: np.ndarray, initial: float | None = None) -> np.ndarray:
+        return route_filter(self.shapers, self.edges_rad, targets, initial)
+
+
+def single(shaper: Shaper, name: str | None = None) -> MoveStrategy:
+    """One shaper for every move (K = 1): the router reduces to the plain FIR."""
+    return MoveStrategy((shaper,), (), name or shaper.kind)
+
+
+def move_aware(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
+               edge_rad: float = DEFAULT_EDGE, s_f_large: float = DEFAULT_SF_LARGE,
+               max_move_rad: float = math.pi, spread: float = 0.05, order: int = 0
+               ) -> MoveStrategy:
+    """K = 2: the plain H2 shaper up to ``edge_rad``, a class shaper for (edge, max_move]
+    (``order`` = 2: its torsion ZVDD-robust, for true frequencies further off)."""
+    small = design(modes, ts_s, s_f)
+    large = design_class(modes, ts_s, s_f_large, edge_rad, max_move_rad, spread, order=order)
+    name = "move_aware" if order < 2 else "move_aware_robust"
+    return MoveStrategy((small, large), (edge_rad,), name)
+
+
+#: Taps of the direct class shaper for 180° at 180°/s, 720°/s² (the shortest length, in steps
+#: of 5 taps, whose SCP converged on the paper's belt: ``benchmarks/moves.py`` reports it).
+DIRECT_TAPS = 580
+
+
+def move_aware_direct(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
+                      edge_rad: float = DEFAULT_EDGE, max_move_rad: float = math.pi,
+                      limits: tuple[float, float] = (180 * DEG, 720 * DEG),
+                      n_taps: int = DIRECT_TAPS) -> MoveStrategy:
+    """K = 2: the plain H2 shaper up to ``edge_rad``; above it the direct class shaper
+    (``moves.direct``: the swing cancelled at ``max_move_rad`` within the stage's limits)."""
+    small = design(modes, ts_s, s_f)
+    large, _ = design_direct(modes, ts_s, n_taps, max_move_rad, max_move_rad, *limits)
+    return MoveStrategy((small, large), (edge_rad,), "move_aware_direct")
