@@ -10,9 +10,9 @@ from __future__ import annotations
 import argparse
 import sys
 
-from flyingbelt.cli import design, device, identify, model, reproduce, track
+from flyingbelt.cli import app, design, device, identify, model, reproduce, track
 
-GROUPS = (reproduce, model, design, identify, device, track)
+GROUPS = (reproduce, model, design, identify, device, track, app)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,34 @@
+"""Monitor: the commanded angle and the board's target over time, the current visitor, the
+frame rate and the link's health."""
+
+from __future__ import annotations
+
+import html
+
+import ipywidgets as w
+
+from flyingbelt.app.session import steps_to_deg
+
+
+class MonitorTab:
+    def __init__(self, app) -> None:
+        self.app = app
+        self.words = w.HTML("")
+        self.words.add_class("fb-monitor-words")
+        self.board = w.HTML("")
+        self.board.add_class("fb-monitor-board")
+        self.plot = w.Image(format="png", layout=w.Layout(width="720px"))
+        self.plot.add_class("fb-monitor-plot")
+        self.widget = w.VBox([self.words, self.board, self.plot])
+
+    def update(self, st: dict[str, str], draw: bool) -> None:
+        inst = self.app.inst
+        self.words.value = html.escape(inst.monitor.words()) + "<br>link: " + html.escape(
+            inst.session.health.words(inst.session.client))
+        t = inst.scene_time()
+        scene = "" if t is None else f' at scene time <span class="fb-scene-t">{t:.2f}</span> s'
+        target = steps_to_deg(int(st.get("target", 0)))
+        self.board.value = (f'board: {html.escape(st.get("state", "?"))}, target '
+                            f'<span class="fb-board-target">{target:.2f}</span>°{scene}')
+        if draw:
+            self.plot.value = inst.monitor.figure_png()
