@@ -65,12 +65,13 @@ class Monitor:
         ax = fig.subplots()
         if board:
             t = [b[0] - now for b in board]
-            ax.plot(t, [b[1] for b in board], label="belt position (board)")
-            ax.plot(t, [b[2] for b in board], "--", label="board's target")
+            ax.plot(t, [wrap_deg(b[1]) for b in board], ".", ms=2, label="belt (board)")
+            ax.plot(t, [wrap_deg(b[2]) for b in board], ".", ms=2, label="board's target")
         if cmd:
-            ax.plot([c[0] - now for c in cmd], [c[1] for c in cmd], ".", ms=4,
+            ax.plot([c[0] - now for c in cmd], [wrap_deg(c[1]) for c in cmd], "x", ms=4,
                     label="commanded by tracking")
-        ax.set(xlim=(-self.window_s, 0), xlabel="t [s] (0 = now)", ylabel="angle [deg]")
+        ax.set(xlim=(-self.window_s, 0), ylim=(-185, 185), yticks=range(-180, 181, 90),
+               xlabel="t [s] (0 = now)", ylabel="angle [deg] (−180…180)")
         if board or cmd:
             ax.legend(fontsize=8, loc="upper left")
         fig.tight_layout()
@@ -80,4 +81,5 @@ class Monitor:
 
 
 def wrap_deg(a: float) -> float:
+    """An angle in degrees wrapped to (−180, 180]."""
     return math.degrees(math.atan2(math.sin(math.radians(a)), math.cos(math.radians(a))))

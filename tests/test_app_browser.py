@@ -1,0 +1,184 @@
+"""The installer's app in a real browser (headless Chromium, Playwright), as a person uses it:
+connect to a virtual board, enter stopwatch trials, identify, design, upload and compare the
+board's CRC shown in the page with the file's; change the region and the idle delay and find
+them again after a restart; track the synthetic scene and compare the board's target with the
+scene's ground truth; stop."""
+
+from __future__ import annotations
+
+import base64
+import math
+import re
+import time
+import tomllib
+
+import pytest
+
+pytest.importorskip("playwright")
+from flyingbelt.app import browser as fb_browser
+
+if fb_browser.chromium_path() is None:
+    pytest.skip("no Chromium (apt-get install chromium)", allow_module_level=True)
+
+from playwright.sync_api import expect, sync_playwright
+
+from flyingbelt.app import server
+from flyingbelt.device import BeltClient
+from flyingbelt.device.virtual import VirtualBoard
+from flyingbelt.shaping.coeffs import crc32_of_taps, from_xml
+from flyingbelt.vision.geometry import FisheyeCamera
+from flyingbelt.vision.synthetic import SceneRenderer
+
+# three trials per mode, 10 cycles each (the paper's belt: 2.44 s and 1.69 s periods)
+TRIALS = [("swing", 10, 24.4), ("swing", 10, 24.6), ("swing", 10, 24.3),
+          ("torsion", 10, 16.8), ("torsion", 10, 16.9), ("torsion", 10, 16.85)]
+ROI = [(110, 50), (540, 40), (580, 250), (530, 440), (100, 430)]
+T_MS = 120_000
+
+
+def shot(page, folder, name):
+    path = folder / f"{name}.png"
+    page.screenshot(path=str(path), full_page=True)
+    assert "Traceback" not in page.inner_text("body"), f"a traceback on the page ({path})"
+    return path
+
+
+def fill(page, selector, value):
+    box = page.locator(f"{selector} input")
+    box.fill(str(value))
+    box.press("Enter")
+
+
+def nearest_truth_deg(scene, cam_roi, t):
+    """The angle of the visitor the belt should face at scene time t (None: nobody)."""
+    best = None
+    for _, x, y in scene.truth(t):
+        u, v = scene.cam.world_to_pixel(x, y)
+        if cam_roi.in_roi(u, v) and math.hypot(x, y) <= 5.0:
+            d = math.hypot(x, y)
+            if best is None or d < best[0]:
+                best = (d, math.degrees(math.atan2(y, x)))
+    return None if best is None else best[1]
+
+
+def wrap(a):
+    return (a + 180.0) % 360.0 - 180.0
+
+
+@pytest.fixture
+def board(tmp_path):
+    vb = VirtualBoard(flash=tmp_path / "board.flash").start()
+    yield vb
+    vb.stop()
+
+
+def test_installer_end_to_end(tmp_path, board):
+    settings, shots = tmp_path / "settings", tmp_path / "shots"
+    shots.mkdir()
+    with sync_playwright() as p:
+        chromium = fb_browser.launch(p)
+        proc, url = server.start(settings=settings, log=tmp_path / "voila1.log")
+        try:
+            page = fb_browser.open_app(chromium, url)
+            # Connect to the board the test started (typed as its port), and home it
+            fill(page, ".fb-port", board.port)
+            page.click(".fb-connect")
+            expect(page.locator(".fb-connect-msg")).to_contain_text("connected", timeout=T_MS)
+            expect(page.locator(".fb-status-state")).to_be_visible(timeout=T_MS)
+            fb_browser.tab(page, "Behaviour")
+            page.click(".fb-home")
+            # Calibrate: three stopwatch trials per mode, then identify
+            fb_browser.tab(page, "Calibrate")
+            for mode, cycles, seconds in TRIALS:
+                fill(page, ".fb-new-mode", mode)
+                fill(page, ".fb-new-cycles", cycles)
+                fill(page, ".fb-new-seconds", seconds)
+                page.click(".fb-add-trial")
+            expect(page.locator(".fb-trial-row")).to_have_count(len(TRIALS), timeout=T_MS)
+            page.click(".fb-identify")
+            expect(page.locator(".fb-modes li").first).to_contain_text("swing", timeout=T_MS)
+            shot(page, shots, "calibrate")
+            # Stabilise: the design is there; upload; the board's CRC equals the file's
+            fb_browser.tab(page, "Stabilise")
+            expect(page.locator(".fb-design")).to_contain_text("taps", timeout=T_MS)
+            page.click(".fb-upload")
+            expect(page.locator(".fb-board-crc")).to_be_visible(timeout=T_MS)
+            href = page.locator(".fb-download").get_attribute("href")
+            xml = base64.b64decode(href.split(",", 1)[1]).decode()
+            file_crc = crc32_of_taps(from_xml(xml).taps)
+            assert page.inner_text(".fb-board-crc") == f"{file_crc:08x}"
+            assert page.inner_text(".fb-file-crc") == f"{file_crc:08x}"
+            shot(page, shots, "stabilise")
+            # Camera: the live view; a new region of interest by clicks on the image
+            fb_browser.tab(page, "Camera")
+            page.click(".fb-camera-run")
+            expect(page.locator(".fb-live")).to_have_attribute("src", re.compile("blob:|data:"),
+                                                               timeout=T_MS)
+            page.get_by_role("button", name="add region point").click()
+            for u, v in ROI:
+                page.locator(".fb-live").click(position={"x": u, "y": v})
+                time.sleep(0.3)
+            expect(page.locator(".fb-camera-msg")).to_contain_text(f"region: {len(ROI)} points",
+                                                                   timeout=T_MS)
+            # Behaviour: the idle delay
+            fb_browser.tab(page, "Behaviour")
+            fill(page, ".fb-idle-delay-s", 25)
+            expect(page.locator(".fb-idle-delay-s-msg")).to_contain_text("saved", timeout=T_MS)
+            fill(page, ".fb-idle-delay-s", -4)  # a bad value: a message, nothing saved
+            expect(page.locator(".fb-idle-delay-s-msg")).to_contain_text("between",
+                                                                         timeout=T_MS)
+            shot(page, shots, "behaviour")
+            page.close()
+        finally:
+            server.stop(proc)
+        saved = tomllib.loads((settings / "vision.toml").read_text())
+        assert saved["policy"]["idle_delay_s"] == 25
+        assert [tuple(p) for p in saved["camera"]["roi"]] == [tuple(map(float, q)) for q in ROI]
+
+        # A restart of the app: the same values come back
+        proc, url = server.start(settings=settings, log=tmp_path / "voila2.log")
+        try:
+            page = fb_browser.open_app(chromium, url)
+            fb_browser.tab(page, "Behaviour")
+            assert float(page.locator(".fb-idle-delay-s input").input_value()) == 25
+            fb_browser.tab(page, "Connect")
+            assert page.locator(".fb-port input").input_value() == board.port
+            page.click(".fb-connect")
+            expect(page.locator(".fb-status-state")).to_have_text("IDLE", timeout=T_MS)
+            # Tracking on the synthetic scene: the board's target follows the visitor
+            fb_browser.tab(page, "Behaviour")
+            page.click(".fb-tracking")
+            expect(page.locator(".fb-behaviour-msg")).to_contain_text("tracking on",
+                                                                      timeout=T_MS)
+            fb_browser.tab(page, "Monitor")
+            scene = SceneRenderer(FisheyeCamera())
+            roi_cam = FisheyeCamera(roi_px=tuple(ROI))
+            errors, t_end = [], time.monotonic() + 40
+            while len(errors) < 30 and time.monotonic() < t_end:
+                time.sleep(0.5)
+                text = page.inner_text(".fb-monitor-board")
+                m = re.search(r"target (-?[\d.]+)° at scene time ([\d.]+) s", text)
+                if not m:
+                    continue
+                truth = nearest_truth_deg(scene, roi_cam, float(m.group(2)) - 0.3)
+                if truth is not None and float(m.group(2)) > 6.0:  # the first person settled
+                    errors.append(abs(wrap(float(m.group(1)) - truth)))
+            shot(page, shots, "monitor")
+            fb_browser.tab(page, "Camera")
+            shot(page, shots, "camera")
+            assert len(errors) >= 15, f"too few samples with a visitor: {errors}"
+            close = sum(e < 10.0 for e in errors) / len(errors)
+            assert close >= 0.8, f"board target within 10° of the visitor in {close:.0%}: " \
+                                 f"{[round(e, 1) for e in errors]}"
+            # Stop: the board reports STOPPED (in the page, and to a client of our own)
+            page.click(".fb-stop")
+            fb_browser.tab(page, "Connect")
+            expect(page.locator(".fb-status-state")).to_have_text("STOPPED", timeout=T_MS)
+            page.click(".fb-disconnect")
+            expect(page.locator(".fb-connect-msg")).to_contain_text("disconnected",
+                                                                    timeout=T_MS)
+        finally:
+            server.stop(proc)
+        chromium.close()
+    with BeltClient(board.port) as c:
+        assert c.status()["state"] == "STOPPED"
