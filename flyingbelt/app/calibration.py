@@ -32,8 +32,11 @@ def check_trial(row: int, mode: str, cycles, seconds) -> Trial:
     if not mode or "," in mode:
         raise FieldError(f"row {row} mode", f"row {row}: give the mode a name (no commas), "
                                             "e.g. swing or torsion")
-    c = CYCLES.check(f"row {row} cycles", cycles)
-    s = SECONDS.check(f"row {row} seconds", seconds)
+    try:
+        c = CYCLES.check(f"row {row} cycles", cycles)
+        s = SECONDS.check(f"row {row} seconds", seconds)
+    except FieldError as e:
+        raise FieldError(e.field, f"row {row}: {e}") from None
     return Trial(mode, c, s)
 
 

@@ -60,6 +60,53 @@ class StreamSource:
         return time.monotonic() - self.t0, frame
 
 
+class Prefetch:
+    """Reads the next frame in a thread of its own while the last one is being tracked (the
+    renderer, OpenCV and numpy release the GIL: two cores, nearly twice the frame rate)."""
+
+    def __init__(self, source) -> None:
+        import queue
+        import threading
+
+        self.source, self.scene = source, getattr(source, "scene", None)
+        self.frames: queue.Queue = queue.Queue(maxsize=1)
+        self.error: Exception | None = None
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name="camera-read", daemon=True)
+        self._thread.start()
+
+    def now(self) -> float:
+        return self.source.now()
+
+    def _run(self) -> None:
+        import queue
+
+        while not self._stop.is_set():
+            try:
+                item = self.source.read()
+            except Exception as e:  # handed to the reader
+                self.error = e
+                return
+            while not self._stop.is_set():
+                try:
+                    self.frames.put(item, timeout=0.2)
+                    break
+                except queue.Full:
+                    continue
+
+    def read(self, timeout_s: float = 5.0) -> tuple[float, np.ndarray]:
+        import queue
+
+        try:
+            return self.frames.get(timeout=timeout_s)
+        except queue.Empty:
+            raise RuntimeError(f"the camera gave no frame within {timeout_s:g} s: "
+                               f"{self.error or 'stalled'}") from None
+
+    def close(self) -> None:
+        self._stop.set()
+
+
 def open_source(source: str, fps: float = 12.0):
     source = source.strip()
     if source == "synthetic":

@@ -9,7 +9,14 @@ from pathlib import Path
 
 from flyingbelt.app import behaviour
 from flyingbelt.app.calibration import Calibration, Trial
-from flyingbelt.app.camera import CameraModel, LiveTracker, draw, jpeg, open_source
+from flyingbelt.app.camera import (
+    CameraModel,
+    LiveTracker,
+    Prefetch,
+    draw,
+    jpeg,
+    open_source,
+)
 from flyingbelt.app.coefficients import CoefficientFiles
 from flyingbelt.app.fields import FieldError
 from flyingbelt.app.monitor import Monitor
@@ -143,7 +150,8 @@ class Installation:
 
     # -- the camera ----------------------------------------------------------------------
     def open_camera(self) -> None:
-        self.source = open_source(self.settings.source, CAMERA_FPS)
+        self.close_camera()
+        self.source = Prefetch(open_source(self.settings.source, CAMERA_FPS))
         self.tracker = LiveTracker(self.camera, CAMERA_FPS)
 
     def camera_step(self) -> bytes:
@@ -164,6 +172,11 @@ class Installation:
         src = self.source
         return src.now() if src is not None and getattr(src, "scene", None) else None
 
+    def close_camera(self) -> None:
+        if self.source is not None:
+            self.source.close()
+            self.source = None
+
     def close(self) -> None:
         self.session.disconnect()
-        self.source = None
+        self.close_camera()

@@ -18,12 +18,12 @@ class BehaviourTab:
         inst = app.inst
         values = {**policy_values(inst.camera.cfg), "speed_deg_s": inst.settings.speed_deg_s,
                   "accel_deg_s2": inst.settings.accel_deg_s2}
-        rows, self.boxes = [], {}
+        rows, self.boxes, self.messages = [], {}, {}
         for name, label in FIELDS:
             row, box = number_field(app, name, label, values[name], inst.set_behaviour,
                                     f"fb-{name.replace('_', '-')}")
             rows.append(row)
-            self.boxes[name] = box
+            self.boxes[name], self.messages[name] = box, row.children[-1]
         self.msg = message("fb-behaviour-msg")
         home = w.Button(description="Home the belt", icon="home")
         home.add_class("fb-home")

@@ -21,7 +21,7 @@ class CalibrateTab:
         self.cycles.add_class("fb-new-cycles")
         self.seconds = w.FloatText(value=0, layout=w.Layout(width="110px"))
         self.seconds.add_class("fb-new-seconds")
-        add = w.Button(description="Add trial", icon="plus")
+        self.add_btn = add = w.Button(description="Add trial", icon="plus")
         add.add_class("fb-add-trial")
         self.msg = message("fb-calibrate-msg")
         identify = w.Button(description="Identify from the trials", button_style="primary")

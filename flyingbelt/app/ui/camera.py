@@ -62,7 +62,7 @@ class CameraTab:
         except EXPECTED as e:
             self.msg.show(str(e), "error")
             return
-        self.app.inst.source = None  # reopened at the next frame
+        self.app.inst.close_camera()  # reopened at the next frame
         self.msg.show(f"source: {change['new']}", "ok")
 
     def step(self) -> None:
