@@ -206,10 +206,10 @@ def test_a_session_to_a_missing_port_says_so():
 def test_clicks_set_centre_home_and_region():
     model = CameraModel(load_config(None))
     model.click("set centre", 330, 230)
-    model.click("set home direction", 280, 230)  # to the left on screen: 180°
-    u, v = 330, 180  # straight up from the centre: 90° CCW from +x, so −90° from home
+    model.click("set home direction", 280, 180)  # up and left on screen: 135° CCW from +x
+    u, v = 330, 180  # straight up from the centre: 90° CCW from +x, so −45° from home
     angle, _ = model.camera.to_floor(u, v)
-    assert math.degrees(angle) == pytest.approx(-90.0)
+    assert math.degrees(angle) == pytest.approx(-45.0)
     for p in [(100, 100), (400, 100), (400, 400)]:
         model.click("add region point", *p)
     assert model.camera.in_roi(350, 150) and not model.camera.in_roi(120, 380)
