@@ -61,6 +61,11 @@ def nearest_truth_deg(scene, cam_roi, t):
     return None if best is None else best[1]
 
 
+def saved_roi(settings):
+    doc = tomllib.loads((settings / "vision.toml").read_text())
+    return [tuple(p) for p in doc["camera"].get("roi", [])]
+
+
 def wrap(a):
     return (a + 180.0) % 360.0 - 180.0
 
@@ -120,6 +125,7 @@ def test_installer_end_to_end(tmp_path, board):
                 time.sleep(0.3)
             expect(page.locator(".fb-camera-msg")).to_contain_text(f"region: {len(ROI)} points",
                                                                    timeout=T_MS)
+            assert saved_roi(settings) == [tuple(map(float, q)) for q in ROI]  # saved at once
             # Behaviour: the idle delay
             fb_browser.tab(page, "Behaviour")
             fill(page, ".fb-idle-delay-s", 25)
@@ -133,7 +139,7 @@ def test_installer_end_to_end(tmp_path, board):
             server.stop(proc)
         saved = tomllib.loads((settings / "vision.toml").read_text())
         assert saved["policy"]["idle_delay_s"] == 25
-        assert [tuple(p) for p in saved["camera"]["roi"]] == [tuple(map(float, q)) for q in ROI]
+        assert saved_roi(settings) == [tuple(map(float, q)) for q in ROI]
 
         # A restart of the app: the same values come back
         proc, url = server.start(settings=settings, log=tmp_path / "voila2.log")
@@ -182,3 +188,6 @@ def test_installer_end_to_end(tmp_path, board):
         chromium.close()
     with BeltClient(board.port) as c:
         assert c.status()["state"] == "STOPPED"
+    saved = tomllib.loads((settings / "vision.toml").read_text())  # the restarted app kept them
+    assert saved["policy"]["idle_delay_s"] == 25
+    assert saved_roi(settings) == [tuple(map(float, q)) for q in ROI]

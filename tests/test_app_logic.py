@@ -79,7 +79,7 @@ def test_a_refused_value_leaves_the_saved_file_alone(tmp_path):
     before = (inst.store.vision_path.read_bytes(), inst.store.app_path.read_bytes())
     for name, bad in (("idle_delay_s", -4), ("idle_deg", 720), ("deadband_deg", "x"),
                       ("speed_deg_s", 1e6)):
-        with pytest.raises(FieldError, match="between|number"):
+        with pytest.raises(FieldError, match=r"between|number"):
             inst.set_behaviour(name, bad)
     with pytest.raises(FieldError):
         inst.set("range_m", 0)

@@ -35,9 +35,10 @@ def wait_for_port(port: int, timeout_s: float, proc: subprocess.Popen | None = N
 
 
 def start(port: int | None = None, settings: str | Path | None = None,
-          env: dict | None = None, log: Path | None = None,
-          timeout_s: float = 60.0) -> tuple[subprocess.Popen, str]:
-    """Start Voilà on the installer notebook; returns (process, URL) once it listens."""
+          env: dict | None = None, log: Path | None = None, timeout_s: float = 60.0,
+          notebook: Path = NOTEBOOK) -> tuple[subprocess.Popen, str]:
+    """Start Voilà on the installer notebook (or another); returns (process, URL) once it
+    listens."""
     port = port or free_port()
     child = {**os.environ, **(env or {})}
     child["PYTHONPATH"] = os.pathsep.join(p for p in (str(REPO_ROOT),
@@ -45,11 +46,11 @@ def start(port: int | None = None, settings: str | Path | None = None,
     child.setdefault("MPLBACKEND", "Agg")
     if settings is not None:
         child["FLYINGBELT_APP_DIR"] = str(settings)
-    args = [sys.executable, "-m", "voila", str(NOTEBOOK), "--no-browser", f"--port={port}",
+    args = [sys.executable, "-m", "voila", str(notebook), "--no-browser", f"--port={port}",
             "--Voila.ip=127.0.0.1", "--show_tracebacks=False"]
     out = open(log, "w") if log is not None else subprocess.DEVNULL  # noqa: SIM115
     proc = subprocess.Popen(args, env=child, stdout=out, stderr=subprocess.STDOUT,
-                            cwd=str(NOTEBOOK.parent))
+                            cwd=str(Path(notebook).parent))
     try:
         wait_for_port(port, timeout_s, proc)
     except RuntimeError:
