@@ -74,7 +74,7 @@ class Monitor:
                xlabel="t [s] (0 = now)", ylabel="angle [deg] (−180…180)")
         if board or cmd:
             ax.legend(fontsize=8, loc="upper left")
-        fig.tight_layout()
+        fig.subplots_adjust(left=0.1, right=0.98, bottom=0.17, top=0.95)
         buf = io.BytesIO()
         fig.savefig(buf, format="png")
         return buf.getvalue()

@@ -86,7 +86,7 @@ def figure_png(d: Design, modes: ModalSet, width_in: float = 10.0) -> bytes:
     ax_v, ax_m = fig.subplots(1, 2)
     hi = max(8.0, 1.5 * max(m.omega for m in modes))
     plots.sensitivity({d.shaper.kind: d.shaper}, [m.omega for m in modes],
-                      xi=modes[0].xi, ax=ax_v, omega_rad_s=np.linspace(0.3, hi, 800))
+                      xi=modes[0].xi, ax=ax_v, omega_rad_s=np.linspace(0.3, hi, 400))
     for m in modes:
         if m.band is not None:
             ax_v.axvspan(*m.band, color="tab:orange", alpha=0.3, lw=0)
@@ -99,7 +99,7 @@ def figure_png(d: Design, modes: ModalSet, width_in: float = 10.0) -> bytes:
     ax_m.set_title(f"the 180° move on the belt's model: residual "
                    f"{math.degrees(mv.residual_pkpk()):.2g}° pk-pk", fontsize=9)
     ax_m.legend(fontsize=8)
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.07, right=0.98, bottom=0.15, top=0.9, wspace=0.22)
     buf = io.BytesIO()
     fig.savefig(buf, format="png")
     return buf.getvalue()

@@ -4,8 +4,14 @@ from __future__ import annotations
 
 
 def cmd_app(args) -> int:
+    import signal
+
     from flyingbelt.app import server
 
+    def terminate(*_):
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, terminate)  # a kill stops Voilà (and its kernels) too
     proc, url = server.start(args.port, args.settings)
     print(f"the installer app: {url}  (Ctrl-C stops it)", flush=True)
     try:

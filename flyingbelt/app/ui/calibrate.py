@@ -24,10 +24,12 @@ class CalibrateTab:
         self.add_btn = add = w.Button(description="Add trial", icon="plus")
         add.add_class("fb-add-trial")
         self.msg = message("fb-calibrate-msg")
-        identify = w.Button(description="Identify from the trials", button_style="primary")
+        identify = w.Button(description="Identify from the trials", button_style="primary",
+                            layout=w.Layout(width="auto"))
         identify.add_class("fb-identify")
         self.upload = w.FileUpload(accept=".csv,.txt", multiple=False,
-                                   description="Identify from a log file")
+                                   description="Identify from a log file",
+                                   layout=w.Layout(width="auto"))
         self.upload.add_class("fb-log-upload")
         self.result = w.HTML("")
         self.result.add_class("fb-modes")

@@ -22,11 +22,13 @@ class CameraTab:
         self.run_btn.add_class("fb-camera-run")
         self.image = w.Image(format="jpeg", layout=w.Layout(width="640px"))
         self.image.add_class("fb-live")
-        self.click_mode = w.ToggleButtons(options=CLICK_MODES, value="add region point")
+        self.click_mode = w.ToggleButtons(options=CLICK_MODES, value="add region point",
+                                          style={"button_width": "auto"})
         self.click_mode.add_class("fb-click-mode")
         clear = w.Button(description="Clear region")
         clear.add_class("fb-clear-roi")
-        save = w.Button(description="Save centre, home and region", button_style="primary")
+        save = w.Button(description="Save centre, home and region", button_style="primary",
+                        layout=w.Layout(width="auto"))
         save.add_class("fb-save-camera")
         self.msg = message("fb-camera-msg")
         range_row, _ = number_field(app, "range_m", "interaction range [m]",
@@ -39,9 +41,12 @@ class CameraTab:
         clear.on_click(guarded(self.msg)(lambda _: self.changed(inst.camera.clear_region())))
         save.on_click(guarded(self.msg, "saved to vision.toml")(lambda _: inst.save_vision()))
         self.widget = w.VBox([
-            labelled("source", self.source), self.run_btn,
+            w.HBox([labelled("source", self.source), self.run_btn]),
             w.HTML("Click on the image to:"), self.click_mode, self.image,
-            w.HBox([clear, save]), range_row, self.msg])
+            w.HBox([clear, save]), range_row, self.msg,
+            w.HTML("Boxes: the people tracked, with their IDs; red: the visitor the belt faces, "
+                   "and the arrow its commanded direction. Cross: the belt's centre, its line "
+                   "the home direction; circle: the interaction range; blue: the region.")])
 
     def changed(self, words: str) -> None:
         self.app.inst.save_vision()

@@ -61,8 +61,8 @@ def labelled(label: str, widget: w.Widget, msg: Message | None = None) -> w.HBox
 
 
 def number_field(app, name: str, label: str, value: float, setter, cls: str, step=None):
-    """A FloatText whose every change goes through ``setter(name, value)``; a refused value is
-    put back and its reason shown next to the field."""
+    """A FloatText whose every change goes through ``setter(name, value)``; for a refused value
+    its reason is shown next to the field, and the saved value stays."""
     box = w.FloatText(value=value, step=step, layout=w.Layout(width="120px"))
     box.add_class(cls)
     msg = message(f"{cls}-msg")
@@ -74,7 +74,7 @@ def number_field(app, name: str, label: str, value: float, setter, cls: str, ste
         try:
             setter(name, change["new"])
         except EXPECTED as e:
-            msg.show(str(e), "error")
+            msg.show(f"{e} (the saved value {state['good']:g} stays)", "error")
             return
         state["good"] = change["new"]
         msg.show("saved", "ok")

@@ -19,7 +19,8 @@ class StabiliseTab:
         self.s_f = w.FloatSlider(value=s.s_f, min=0.0, max=1.0, step=0.05,
                                  continuous_update=False, readout_format=".2f")
         self.s_f.add_class("fb-sf")
-        self.bands = w.Checkbox(value=s.bands, description="robust over the measured intervals")
+        self.bands = w.Checkbox(value=s.bands, indent=False,
+                                description="robust over the measured intervals (bands)")
         self.bands.add_class("fb-bands")
         self.max_turn = w.FloatText(value=s.max_turn_deg, layout=w.Layout(width="100px"))
         self.max_turn.add_class("fb-max-turn")
@@ -29,9 +30,10 @@ class StabiliseTab:
         self.plot = w.Image(format="png", layout=w.Layout(width="800px"))
         self.plot.add_class("fb-design-plot")
         self.download = w.HTML("")
-        self.upload_btn = w.Button(description="Upload to the board", button_style="primary")
+        self.upload_btn = w.Button(description="Upload to the board", button_style="primary",
+                                   layout=w.Layout(width="auto"))
         self.upload_btn.add_class("fb-upload")
-        restore = w.Button(description="Restore the previous set")
+        restore = w.Button(description="Restore the previous set", layout=w.Layout(width="auto"))
         restore.add_class("fb-restore")
         self.upload_msg = message("fb-upload-msg")
         self.crcs = w.HTML("")
