@@ -8,10 +8,13 @@ import tempfile
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from flyingbelt.app.fields import FieldError, Limits
-from flyingbelt.identify import Identification, LogError, identify_log
-from flyingbelt.modes import ModalSet
+
+if TYPE_CHECKING:  # identify (scipy.stats) is imported on first use: a faster first page
+    from flyingbelt.identify import Identification
+    from flyingbelt.modes import ModalSet
 
 CYCLES = Limits("cycles", "", 0.5, 1000.0)
 SECONDS = Limits("seconds", "s", 0.1, 36000.0)
@@ -85,6 +88,8 @@ class Calibration:
         return self._identify(Path(name).name or "log.csv", data)
 
     def _identify(self, name: str, data: bytes) -> Identification:
+        from flyingbelt.identify import LogError, identify_log
+
         with tempfile.TemporaryDirectory() as tmp:
             path = Path(tmp) / name
             path.write_bytes(data)

@@ -154,8 +154,9 @@ class Installation:
         self.source = Prefetch(open_source(self.settings.source, CAMERA_FPS))
         self.tracker = LiveTracker(self.camera, CAMERA_FPS)
 
-    def camera_step(self) -> bytes:
-        """One frame: track, send the target if tracking, the annotated JPEG."""
+    def camera_step(self, view: bool = True) -> bytes | None:
+        """One frame: track, send the target if tracking, the annotated JPEG (if ``view``: not
+        while nobody looks at it)."""
         if self.source is None or self.tracker is None:
             self.open_camera()
         t, frame = self.source.read()
@@ -166,7 +167,7 @@ class Installation:
             deg = math.degrees(rec.sent)
             self.session.target(deg)
             self.monitor.sent(deg)
-        return jpeg(draw(frame, self.camera, rec, tracks))
+        return jpeg(draw(frame, self.camera, rec, tracks)) if view else None
 
     def scene_time(self) -> float | None:
         src = self.source

@@ -9,8 +9,6 @@ import threading
 import time
 from collections import deque
 
-from matplotlib.figure import Figure
-
 
 class Monitor:
     def __init__(self, window_s: float = 60.0) -> None:
@@ -61,6 +59,8 @@ class Monitor:
         now = time.monotonic()
         with self.lock:
             cmd, board = list(self.commanded), list(self.board)
+        from matplotlib.figure import Figure  # on first use: a faster first page
+
         fig = Figure(figsize=(9, 3), dpi=80)
         ax = fig.subplots()
         if board:

@@ -10,7 +10,6 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
-from matplotlib.figure import Figure
 
 from flyingbelt.app.fields import FieldError
 from flyingbelt.modes import ModalSet
@@ -80,6 +79,8 @@ class Stabiliser:
 
 def figure_png(d: Design, modes: ModalSet, width_in: float = 10.0) -> bytes:
     """Two panels: V(ω) with the identified intervals shaded, and the simulated 180° move."""
+    from matplotlib.figure import Figure  # on first use: a faster first page
+
     from flyingbelt import plots
 
     fig = Figure(figsize=(width_in, 3.4), dpi=80)

@@ -40,20 +40,28 @@ class InstallerApp:
                         layout=w.Layout(width="120px"))
         stop.add_class("fb-stop")
         stop.on_click(guarded(self.msg, "stopped: the belt holds where it is")(self.on_stop))
-        self.tabs = w.Tab(children=[t.widget for t in (
-            self.connect, self.calibrate, self.stabilise, self.camera, self.behaviour,
-            self.monitor)], titles=TABS)
+        self.tab_list = [self.connect, self.calibrate, self.stabilise, self.camera,
+                         self.behaviour, self.monitor]
+        self.tabs = w.Tab(children=[t.widget for t in self.tab_list], titles=TABS)
         header = w.HBox([w.HTML("<h2 style='margin:4px 16px 4px 0'>flyingbelt installer</h2>"),
                          stop, self.msg])
         self.widget = w.VBox([header, self.tabs])
-        if self.inst.saved_modes is not None:
-            self.stabilise.redesign()
 
     def show(self):
+        """Display the app; the saved modes' design follows in the background (the page is
+        usable at once)."""
+        import threading
+
         from IPython.display import display
 
         display(self.widget)
+        if self.inst.saved_modes is not None:
+            threading.Thread(target=self.stabilise.redesign, name="design", daemon=True).start()
         return self
+
+    def showing(self, tab) -> bool:
+        """Is ``tab`` the one on screen (live images are drawn only for it)?"""
+        return self.tabs.selected_index == self.tab_list.index(tab)
 
     def on_stop(self, _=None) -> None:
         self.behaviour.tracking.value = False
@@ -63,7 +71,8 @@ class InstallerApp:
         st = self.inst.poll_status()
         self._polls += 1
         self.connect.show_status(st)
-        self.monitor.update(st, draw=self._polls % int(STATUS_HZ) == 0)
+        self.monitor.update(st, draw=self._polls % int(STATUS_HZ) == 0
+                            and self.showing(self.monitor))
 
     def on_status_error(self, e: Exception) -> None:
         self.connect.msg.show(html.unescape(str(e)), "error")

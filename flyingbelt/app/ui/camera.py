@@ -71,7 +71,9 @@ class CameraTab:
         self.msg.show(f"source: {change['new']}", "ok")
 
     def step(self) -> None:
-        self.image.value = self.app.inst.camera_step()
+        img = self.app.inst.camera_step(view=self.app.showing(self))
+        if img is not None:
+            self.image.value = img
 
     def on_loop_error(self, e: Exception) -> None:
         self.msg.show(f"camera: {e}", "error")
