@@ -292,3 +292,13 @@ def test_widgets_show_messages_not_tracebacks(tmp_path):
     assert "cannot connect" in app.connect.msg.value
     assert "Traceback" not in app.connect.msg.value
     app.close()
+
+
+def test_the_belt_file_is_checked_and_used(tmp_path):
+    from flyingbelt.params import PAPER_TOML
+
+    inst = Installation(tmp_path)
+    with pytest.raises(FieldError, match=r"nothere\.toml"):
+        inst.set("belt", str(tmp_path / "nothere.toml"))
+    inst.set("belt", str(PAPER_TOML))
+    assert Installation(tmp_path).stabiliser.belt == str(PAPER_TOML)  # after a restart

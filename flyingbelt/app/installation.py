@@ -28,7 +28,7 @@ CAMERA_FPS = 12.0
 
 
 class Installation:
-    def __init__(self, folder: str | Path | None = None, belt: str | None = None) -> None:
+    def __init__(self, folder: str | Path | None = None) -> None:
         self.store = SettingsStore(folder)
         self.settings, msgs = self.store.load_app()
         self.vision, more = self.store.load_vision()
@@ -37,7 +37,7 @@ class Installation:
         self.session = Session(self.store.folder / "virtual_board.flash")
         self.calibration = Calibration([Trial(*t) for t in self.settings.trials])
         self.saved_modes = modes
-        self.stabiliser = Stabiliser(belt)
+        self.stabiliser = Stabiliser(self.settings.belt or None)
         self.coefficients = CoefficientFiles(self.store.folder)
         self.camera = CameraModel(self.vision, self.settings.range_m)
         self.monitor = Monitor()
@@ -53,6 +53,8 @@ class Installation:
         self.settings = self.settings.with_value(name, value)
         if name == "range_m":
             self.camera.set_range(value)
+        if name == "belt":
+            self.stabiliser = Stabiliser(self.settings.belt or None)
         self.store.save_app(self.settings)
         return self.settings
 
@@ -165,8 +167,11 @@ class Installation:
         self.monitor.frame(rec)
         if self.settings.tracking and rec.sent is not None and self.session.connected:
             deg = math.degrees(rec.sent)
-            self.session.target(deg)
-            self.monitor.sent(deg)
+            try:
+                self.session.target(deg)
+                self.monitor.sent(deg)
+            except BoardError:
+                pass  # counted in the link's health (Monitor); the next frame tries again
         return jpeg(draw(frame, self.camera, rec, tracks)) if view else None
 
     def scene_time(self) -> float | None:

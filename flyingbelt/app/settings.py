@@ -1,7 +1,8 @@
 """The app's settings on disk, in the project's own TOML formats, written atomically:
 
 * ``app.toml``   — this installation: the board's port, the camera source and range, the speed
-  and acceleration limits, tracking on/off, the design options and the stopwatch trials;
+  and acceleration limits, tracking on/off, the design options, the belt's file (its model
+  gives the simulated move) and the stopwatch trials;
 * ``vision.toml`` — what ``flyingbelt track --config`` reads (``flyingbelt.vision.config``):
   centre, home direction, region of interest, deadband, idle angle and delay;
 * ``modes.toml`` — the identified modes (``flyingbelt design --modes`` reads it).
@@ -48,6 +49,7 @@ class AppSettings:
     s_f: float = 0.15
     bands: bool = False  # robust over the identified intervals
     max_turn_deg: float = 0.0  # 0: no turn-robust design
+    belt: str = ""  # the belt's TOML (flyingbelt.params) for the simulated move; "": the paper's
     trials: tuple[tuple[str, float, float], ...] = field(default=())
 
     def with_value(self, name: str, value) -> AppSettings:
@@ -56,6 +58,15 @@ class AppSettings:
             value = APP_LIMITS[name].check(name, value)
         elif name in ("tracking", "bands"):
             value = bool(value)
+        elif name == "belt":
+            value = str(value).strip()
+            if value:
+                from flyingbelt.params import load_belt
+
+                try:
+                    load_belt(value)
+                except (OSError, ValueError, KeyError, TypeError) as e:
+                    raise FieldError(name, f"belt file {value}: {e}") from None
         elif name in ("port", "source"):
             value = str(value).strip()
             if not value:

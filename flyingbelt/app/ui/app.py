@@ -23,8 +23,8 @@ STATUS_HZ = 4.0
 class InstallerApp:
     """Builds the widgets; starts nothing until the installer connects or starts the camera."""
 
-    def __init__(self, folder=None, belt: str | None = None) -> None:
-        self.inst = Installation(folder, belt)
+    def __init__(self, folder=None) -> None:
+        self.inst = Installation(folder)
         self.status_loop = Loop("status", STATUS_HZ, self.poll, self.on_status_error)
         self._polls = 0
         self.connect = ConnectTab(self)

@@ -16,6 +16,7 @@ class CameraTab:
         self.app = app
         inst = app.inst
         self.source = w.Text(value=inst.settings.source, layout=w.Layout(width="260px"),
+                             continuous_update=False,
                              placeholder="synthetic, a camera index or a video file")
         self.source.add_class("fb-source")
         self.run_btn = w.ToggleButton(value=False, description="Start camera", icon="video-camera")

@@ -24,6 +24,9 @@ class StabiliseTab:
         self.bands.add_class("fb-bands")
         self.max_turn = w.FloatText(value=s.max_turn_deg, layout=w.Layout(width="100px"))
         self.max_turn.add_class("fb-max-turn")
+        self.belt = w.Text(value=s.belt, placeholder="the paper's belt", continuous_update=False,
+                           layout=w.Layout(width="300px"))
+        self.belt.add_class("fb-belt")
         self.msg = message("fb-design-msg")
         self.words = w.HTML("")
         self.words.add_class("fb-design")
@@ -39,7 +42,7 @@ class StabiliseTab:
         self.crcs = w.HTML("")
         self.crcs.add_class("fb-crcs")
         for name, box in (("s_f", self.s_f), ("bands", self.bands),
-                          ("max_turn_deg", self.max_turn)):
+                          ("max_turn_deg", self.max_turn), ("belt", self.belt)):
             box.observe(lambda ch, name=name: self.on_option(name, ch["new"]), "value")
         self.upload_btn.on_click(guarded(self.upload_msg)(self.on_upload))
         restore.on_click(guarded(self.upload_msg)(self.on_restore))
@@ -47,7 +50,8 @@ class StabiliseTab:
             w.HTML("A longer shaper is smoother (s_f) and more robust; the shaded bands are the "
                    "measured intervals, the dashed lines the modes."),
             labelled("smoothing s_f", self.s_f), self.bands,
-            labelled("largest turn [°] (0: off)", self.max_turn), self.msg, self.words,
+            labelled("largest turn [°] (0: off)", self.max_turn),
+            labelled("belt file (for the simulated move)", self.belt), self.msg, self.words,
             self.plot, self.download, w.HBox([self.upload_btn, restore]), self.upload_msg,
             self.crcs])
 
