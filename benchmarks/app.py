@@ -11,16 +11,29 @@ import time
 from pathlib import Path
 
 import nbformat
+import psutil
 from playwright.sync_api import sync_playwright
 
 from flyingbelt.app import browser, server
-from flyingbelt.app.installation import Installation
+from flyingbelt.app.installation import CAMERA_FPS, Installation
 from flyingbelt.app.settings import SettingsStore
 from flyingbelt.app.stabilise import Stabiliser, figure_png
 from flyingbelt.identify import identify_log
 from flyingbelt.params import REPO_ROOT
 
 RUNS = 5
+
+
+def kernel_cpu_s(voila_pid: int) -> float:
+    """CPU seconds used so far by Voilà's kernels (load-independent, unlike wall time)."""
+    total = 0.0
+    for p in psutil.Process(voila_pid).children(recursive=True):
+        try:
+            t = p.cpu_times()
+            total += t.user + t.system
+        except psutil.NoSuchProcess:
+            pass
+    return total
 
 
 def page_ready_s(chromium, folder: Path, notebook: Path, selector: str) -> float:
@@ -37,42 +50,46 @@ def page_ready_s(chromium, folder: Path, notebook: Path, selector: str) -> float
     return dt
 
 
-def slider_to_plot_s(page) -> list[float]:
+def slider_to_plot_s(page, pid: int) -> tuple[list[float], list[float]]:
     browser.tab(page, "Stabilise")
     page.wait_for_selector(".fb-design-plot[src]", timeout=120_000)
     handle = page.locator(".fb-sf .noUi-handle")
-    times = []
+    times, cpu = [], []
     for k in range(RUNS):
         src = page.get_attribute(".fb-design-plot", "src")
+        time.sleep(0.5)  # the kernel idle before each release
         box = handle.bounding_box()
         x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
         page.mouse.move(x, y)
         page.mouse.down()
         page.mouse.move(x + (25 if k % 2 == 0 else -25), y, steps=5)
-        t0 = time.perf_counter()
+        c0, t0 = kernel_cpu_s(pid), time.perf_counter()
         page.mouse.up()
         page.wait_for_function(
             "s => document.querySelector('.fb-design-plot').getAttribute('src') !== s", arg=src,
             timeout=60_000)
         times.append(time.perf_counter() - t0)
-    return times
+        cpu.append(kernel_cpu_s(pid) - c0)
+    return times, cpu
 
 
-def live_fps(page, seconds: float = 4.0) -> list[float]:
+def live_fps(page, pid: int, seconds: float = 4.0) -> tuple[list[float], list[float]]:
     browser.tab(page, "Camera")
     page.click(".fb-camera-run")
     page.wait_for_selector(".fb-live[src]", timeout=60_000)
     time.sleep(2.0)  # the background model learns the empty floor
-    counts = []
+    counts, cpu = [], []
     for _ in range(RUNS):
+        c0 = kernel_cpu_s(pid)
         n = page.evaluate("""ms => new Promise(r => {
             const im = document.querySelector('.fb-live'); let c = 0;
             const o = new MutationObserver(() => c++);
             o.observe(im, {attributes: true, attributeFilter: ['src']});
             setTimeout(() => { o.disconnect(); r(c); }, ms); })""", seconds * 1e3)
         counts.append(n / seconds)
+        cpu.append((kernel_cpu_s(pid) - c0) / max(n, 1))
     page.click(".fb-camera-run")
-    return counts
+    return counts, cpu
 
 
 def baselines(folder: Path) -> tuple[float, float]:
@@ -118,8 +135,8 @@ def main() -> None:
             proc, url = server.start(settings=folder / "app")
             try:
                 page = browser.open_app(chromium, url)
-                slider = slider_to_plot_s(page)
-                fps = live_fps(page)
+                slider, slider_cpu = slider_to_plot_s(page, proc.pid)
+                fps, frame_cpu = live_fps(page, proc.pid)
             finally:
                 server.stop(proc)
             chromium.close()
@@ -129,10 +146,17 @@ def main() -> None:
           f"notebook under the same Voila: {base:.1f} s, ratio {start / base:.1f})")
     med = statistics.median(slider)
     print(f"slider release -> updated plot: {1e3 * med:.0f} ms (median of {RUNS}; goal <= 500 ms;"
-          f" design + figure in-process {1e3 * design_s:.0f} ms, ratio {med / design_s:.1f})")
+          f" design + figure in-process {1e3 * design_s:.0f} ms, ratio {med / design_s:.1f}); "
+          f"kernel CPU per update {1e3 * statistics.median(slider_cpu):.0f} ms")
     f = statistics.median(fps)
+    per = statistics.median(frame_cpu)
     print(f"live view in the browser: {f:.1f} frames/s (median of {RUNS} windows of 4 s; goal >= "
-          f"10; camera step in-process {step_rate:.0f} steps/s, capped at 12 frames/s in the app)")
+          f"10; capped at {CAMERA_FPS:g} in the app); camera step in-process "
+          f"{step_rate:.0f} steps/s; "
+          f"kernel CPU per frame shown {1e3 * per:.0f} ms (one free core: "
+          f"{min(CAMERA_FPS, 1 / per):.0f} frames/s)")
+    print(f"load average while measuring: {psutil.getloadavg()[0]:.1f} on {psutil.cpu_count()} "
+          "cores")
 
 
 if __name__ == "__main__":

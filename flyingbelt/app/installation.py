@@ -24,7 +24,7 @@ from flyingbelt.app.session import BoardError, Session, steps_to_deg
 from flyingbelt.app.settings import AppSettings, SettingsStore
 from flyingbelt.app.stabilise import Design, Stabiliser
 
-CAMERA_FPS = 12.0
+CAMERA_FPS = 15.0  # the live view's rate (the goal in the browser: >= 10)
 
 
 class Installation:

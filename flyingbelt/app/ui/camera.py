@@ -7,6 +7,7 @@ import ipywidgets as w
 from ipyevents import Event
 
 from flyingbelt.app.camera import CLICK_MODES
+from flyingbelt.app.installation import CAMERA_FPS
 from flyingbelt.app.live import Loop
 from flyingbelt.app.ui.common import EXPECTED, guarded, labelled, message, number_field
 
@@ -34,7 +35,7 @@ class CameraTab:
         self.msg = message("fb-camera-msg")
         range_row, _ = number_field(app, "range_m", "interaction range [m]",
                                     inst.settings.range_m, inst.set, "fb-range")
-        self.loop = Loop("camera", 12.0, self.step, self.on_loop_error)
+        self.loop = Loop("camera", CAMERA_FPS, self.step, self.on_loop_error)
         self.events = Event(source=self.image, watched_events=["click"])
         self.events.on_dom_event(self.on_click)
         self.source.observe(self.on_source, "value")
