@@ -19,7 +19,7 @@ class StabiliseTab:
         self.s_f = w.FloatSlider(value=s.s_f, min=0.0, max=1.0, step=0.05,
                                  continuous_update=False, readout_format=".2f")
         self.s_f.add_class("fb-sf")
-        self.bands = w.Checkbox(value=s.bands, indent=False,
+        self.bands = w.Checkbox(value=s.bands, indent=False, layout=w.Layout(width="auto"),
                                 description="robust over the measured intervals (bands)")
         self.bands.add_class("fb-bands")
         self.max_turn = w.FloatText(value=s.max_turn_deg, layout=w.Layout(width="100px"))
@@ -51,7 +51,7 @@ class StabiliseTab:
                    "measured intervals, the dashed lines the modes."),
             labelled("smoothing s_f", self.s_f), self.bands,
             labelled("largest turn [°] (0: off)", self.max_turn),
-            labelled("belt file (for the simulated move)", self.belt), self.msg, self.words,
+            labelled("belt file (the model)", self.belt), self.msg, self.words,
             self.plot, self.download, w.HBox([self.upload_btn, restore]), self.upload_msg,
             self.crcs])
 
