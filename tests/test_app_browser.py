@@ -25,6 +25,7 @@ from playwright.sync_api import expect, sync_playwright
 from flyingbelt.app import server
 from flyingbelt.device import BeltClient
 from flyingbelt.device.virtual import VirtualBoard
+from flyingbelt.params import REPO_ROOT
 from flyingbelt.shaping.coeffs import crc32_of_taps, from_xml
 from flyingbelt.vision.geometry import FisheyeCamera
 from flyingbelt.vision.synthetic import SceneRenderer
@@ -32,6 +33,7 @@ from flyingbelt.vision.synthetic import SceneRenderer
 # three trials per mode, 10 cycles each (the paper's belt: 2.44 s and 1.69 s periods)
 TRIALS = [("swing", 10, 24.4), ("swing", 10, 24.6), ("swing", 10, 24.3),
           ("torsion", 10, 16.8), ("torsion", 10, 16.9), ("torsion", 10, 16.85)]
+DECAY_LOG = REPO_ROOT / "data" / "logs" / "decay_paper.csv"
 ROI = [(110, 50), (540, 40), (580, 250), (530, 440), (100, 430)]
 T_MS = 120_000
 
@@ -92,20 +94,29 @@ def test_installer_end_to_end(tmp_path, board):
             expect(page.locator(".fb-status-state")).to_be_visible(timeout=T_MS)
             fb_browser.tab(page, "Behaviour")
             page.click(".fb-home")
-            # Calibrate: three stopwatch trials per mode, then identify
+            # Calibrate: a dropped time-series log first (it gives the damping too) ...
             fb_browser.tab(page, "Calibrate")
-            for mode, cycles, seconds in TRIALS:
+            with page.expect_file_chooser() as chooser:
+                page.click(".fb-log-upload")
+            chooser.value.set_files(str(DECAY_LOG))
+            expect(page.locator(".fb-modes")).to_contain_text("damping ξ", timeout=T_MS)
+            # ... then three stopwatch trials per mode (and a mistyped one, removed), identify
+            for mode, cycles, seconds in [*TRIALS, ("swing", 10, 99.0)]:
                 fill(page, ".fb-new-mode", mode)
                 fill(page, ".fb-new-cycles", cycles)
                 fill(page, ".fb-new-seconds", seconds)
                 page.click(".fb-add-trial")
+            expect(page.locator(".fb-trial-row")).to_have_count(len(TRIALS) + 1, timeout=T_MS)
+            page.locator(".fb-remove-trial").last.click()
             expect(page.locator(".fb-trial-row")).to_have_count(len(TRIALS), timeout=T_MS)
             page.click(".fb-identify")
             expect(page.locator(".fb-modes li").first).to_contain_text("swing", timeout=T_MS)
+            omega = re.search(r"ω = ([\d.]+)", page.inner_text(".fb-modes li")).group(1)
             shot(page, shots, "calibrate")
-            # Stabilise: the design is there; upload; the board's CRC equals the file's
+            # Stabilise: the design for these modes; upload; the board's CRC equals the file's
             fb_browser.tab(page, "Stabilise")
-            expect(page.locator(".fb-design")).to_contain_text("taps", timeout=T_MS)
+            expect(page.locator(".fb-design")).to_contain_text(f"modes at {omega}", timeout=T_MS)
+            expect(page.locator(".fb-upload")).to_be_enabled(timeout=T_MS)
             page.click(".fb-upload")
             expect(page.locator(".fb-board-crc")).to_be_visible(timeout=T_MS)
             href = page.locator(".fb-download").get_attribute("href")

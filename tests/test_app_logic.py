@@ -287,6 +287,13 @@ def test_widgets_show_messages_not_tracebacks(tmp_path):
     assert "row 1" in app.calibrate.msg.value and app.inst.calibration.trials == []
     app.stabilise.upload_btn.click()  # no design, no board: a message
     assert "design a shaper first" in app.stabilise.upload_msg.value
+    for mode, seconds in (("swing", 24.4), ("swing", 24.6), ("torsion", 16.8), ("torsion", 17)):
+        app.calibrate.mode.value, app.calibrate.seconds.value = mode, seconds
+        app.calibrate.add_btn.click()
+    app.calibrate.identify_btn.click()
+    app.stabilise.designer.wait()  # the design runs in the background
+    assert f"{app.inst.design.shaper.n} taps" in app.stabilise.words.value
+    assert app.stabilise.plot.value[:4] == b"\x89PNG"
     app.connect.port.value = "/dev/nonexistent"
     app.connect.connect_btn.click()
     assert "cannot connect" in app.connect.msg.value
@@ -302,3 +309,26 @@ def test_the_belt_file_is_checked_and_used(tmp_path):
         inst.set("belt", str(tmp_path / "nothere.toml"))
     inst.set("belt", str(PAPER_TOML))
     assert Installation(tmp_path).stabiliser.belt == str(PAPER_TOML)  # after a restart
+
+
+def test_background_requests_coalesce():
+    import threading
+
+    from flyingbelt.app.live import Coalescing
+
+    gate, runs = threading.Event(), []
+
+    def work():
+        runs.append(1)
+        gate.wait(5)
+
+    job = Coalescing("test", work)
+    job.request()
+    time.sleep(0.1)
+    for _ in range(5):  # while the first run waits: these make one more run, not five
+        job.request()
+    gate.set()
+    job.wait()
+    time.sleep(0.1)
+    job.wait()
+    assert len(runs) == 2

@@ -47,3 +47,39 @@ class Loop:
             if delay < 0:
                 t_next, delay = time.monotonic(), 0.0
             self._stop.wait(delay)
+
+
+class Coalescing:
+    """Runs ``fn`` in a background thread on ``request()``; requests that arrive while it runs
+    make one more run afterwards (the latest settings win). The kernel stays free to take the
+    installer's typing and clicks while a design is computed."""
+
+    def __init__(self, name: str, fn) -> None:
+        self.name, self.fn = name, fn
+        self._lock = threading.Lock()
+        self._pending = False
+        self._thread: threading.Thread | None = None
+
+    def request(self) -> None:
+        with self._lock:
+            self._pending = True
+            if self._thread is not None and self._thread.is_alive():
+                return
+            self._thread = threading.Thread(target=self._run, name=self.name, daemon=True)
+            self._thread.start()
+
+    def wait(self, timeout_s: float = 60.0) -> None:
+        t = self._thread
+        if t is not None:
+            t.join(timeout_s)
+
+    def _run(self) -> None:
+        while True:
+            with self._lock:
+                if not self._pending:
+                    return
+                self._pending = False
+            try:
+                self.fn()
+            except Exception:  # fn reports its own problems; never let the thread die loudly
+                log.exception("%s", self.name)

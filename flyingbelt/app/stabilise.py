@@ -26,6 +26,7 @@ class Design:
     shaper: Shaper
     move: ShapedMove
     notes: tuple[str, ...]
+    modes: ModalSet  # what it was designed for (the identified modes)
 
     @property
     def crc(self) -> int:
@@ -33,8 +34,10 @@ class Design:
 
     def words(self) -> str:
         s = self.shaper
-        return (f"{s.kind} shaper: {s.n} taps, {s.duration_s:.2f} s long (the shortest that "
-                f"cancels the modes: {s.n_min} taps); residual twist of a 180° move on the "
+        omegas = ", ".join(f"{m.omega:.4f}" for m in self.modes)
+        return (f"for the modes at {omegas} rad/s: {s.kind} shaper, {s.n} taps, "
+                f"{s.duration_s:.2f} s long (the shortest that cancels the modes: {s.n_min} taps);"
+                " residual twist of a 180° move on the "
                 f"belt's model {math.degrees(self.move.residual_pkpk()):.3g}° peak to peak; "
                 f"CRC {self.crc:08x}")
 
@@ -74,7 +77,7 @@ class Stabiliser:
             except (ValueError, InfeasibleShaperError) as e:
                 raise FieldError("design", f"no shaper: {e}") from None
         notes += [str(w.message) for w in caught]
-        return Design(shaper, shaped_move(self.lin, shaper, MOVE_RAD), tuple(notes))
+        return Design(shaper, shaped_move(self.lin, shaper, MOVE_RAD), tuple(notes), modes)
 
 
 def figure_png(d: Design, modes: ModalSet, width_in: float = 10.0) -> bytes:

@@ -50,13 +50,11 @@ class InstallerApp:
     def show(self):
         """Display the app; the saved modes' design follows in the background (the page is
         usable at once)."""
-        import threading
-
         from IPython.display import display
 
         display(self.widget)
         if self.inst.saved_modes is not None:
-            threading.Thread(target=self.stabilise.redesign, name="design", daemon=True).start()
+            self.stabilise.redesign()
         return self
 
     def showing(self, tab) -> bool:

@@ -24,7 +24,8 @@ class CalibrateTab:
         self.add_btn = add = w.Button(description="Add trial", icon="plus")
         add.add_class("fb-add-trial")
         self.msg = message("fb-calibrate-msg")
-        identify = w.Button(description="Identify from the trials", button_style="primary",
+        self.identify_btn = identify = w.Button(description="Identify from the trials",
+                                                button_style="primary",
                             layout=w.Layout(width="auto"))
         identify.add_class("fb-identify")
         self.upload = w.FileUpload(accept=".csv,.txt", multiple=False,

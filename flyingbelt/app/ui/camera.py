@@ -55,9 +55,14 @@ class CameraTab:
         self.msg.show(f"{words} (saved)", "ok")
 
     def on_click(self, event) -> None:
-        u, v = event.get("dataX"), event.get("dataY")
-        if u is None or v is None:
+        # from the position on the element: the image's own size is unknown to the browser
+        # for a moment each time a new frame arrives
+        x, y = event.get("relativeX"), event.get("relativeY")
+        w_px, h_px = event.get("boundingRectWidth"), event.get("boundingRectHeight")
+        if None in (x, y) or not w_px or not h_px:
             return
+        cam = self.app.inst.camera.camera
+        u, v = x * cam.width / w_px, y * cam.height / h_px
         try:
             self.changed(self.app.inst.camera.click(self.click_mode.value, u, v))
         except EXPECTED as e:

@@ -8,6 +8,8 @@ import html
 import ipywidgets as w
 
 from flyingbelt.app.coefficients import download_link
+from flyingbelt.app.fields import FieldError
+from flyingbelt.app.live import Coalescing
 from flyingbelt.app.stabilise import figure_png
 from flyingbelt.app.ui.common import EXPECTED, guarded, labelled, message
 
@@ -44,6 +46,8 @@ class StabiliseTab:
         for name, box in (("s_f", self.s_f), ("bands", self.bands),
                           ("max_turn_deg", self.max_turn), ("belt", self.belt)):
             box.observe(lambda ch, name=name: self.on_option(name, ch["new"]), "value")
+        self.designer = Coalescing("design", self._redesign)
+        self.shown = None
         self.upload_btn.on_click(guarded(self.upload_msg)(self.on_upload))
         restore.on_click(guarded(self.upload_msg)(self.on_restore))
         self.widget = w.VBox([
@@ -64,18 +68,28 @@ class StabiliseTab:
         self.redesign()
 
     def redesign(self) -> None:
+        """Design again in the background (see ``live.Coalescing``)."""
+        self.designer.request()
+
+    def _redesign(self) -> None:
         @guarded(self.msg)
         def run():
             inst = self.app.inst
             self.msg.show("designing…", "info")
             d = inst.redesign()
+            png = figure_png(d, d.modes)
+            self.shown = d  # what the page shows is what Upload sends
             self.words.value = html.escape(d.words())
-            self.plot.value = figure_png(d, inst.modes())
+            self.plot.value = png
             self.download.value = download_link(d.shaper)
             notes = "; ".join(d.notes)
             self.msg.show(f"designed{': ' + notes if notes else ''}", "ok")
 
-        run()
+        self.upload_btn.disabled = True  # not while the shown design is about to change
+        try:
+            run()
+        finally:
+            self.upload_btn.disabled = self.shown is None
 
     def show_crcs(self, file_crc: int, board_crc: int, what: str) -> None:
         same = file_crc == board_crc
@@ -85,7 +99,9 @@ class StabiliseTab:
 
     def on_upload(self, _=None) -> None:
         self.upload_msg.show("uploading…", "info")
-        file_crc, board_crc = self.app.inst.upload()
+        if self.shown is None:
+            raise FieldError("design", "design a shaper first (identify the modes)")
+        file_crc, board_crc = self.app.inst.upload(self.shown.shaper)
         self.show_crcs(file_crc, board_crc, "uploaded")
         self.upload_msg.show("uploaded and verified; the previous set can be restored", "ok")
 
