@@ -192,7 +192,7 @@ def test_on_a_virtual_board_upload_restore_limits_and_stop(tmp_path):
 def test_limits_are_the_settings_with_the_range_left_unlimited():
     lo, hi, v, a = limits_args(AppSettings(speed_deg_s=90, accel_deg_s2=300))
     assert (v, a) == (90, 300)
-    assert hi == -lo and hi * 10_000 / 360 == pytest.approx(1e12)
+    assert hi == -lo and hi * 10_000 / 360 >= 1e12  # the firmware's "unlimited"
 
 
 def test_a_session_to_a_missing_port_says_so():

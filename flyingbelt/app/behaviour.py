@@ -15,9 +15,9 @@ POLICY_LIMITS = {
     "deadband_deg": Limits("deadband", "°", 0.0, 90.0),
 }
 
-#: The limiter's range is left unlimited (the belt may turn for months): ±1e12 steps, the
-#: firmware's default, in degrees (10 000 steps per revolution).
-UNLIMITED_DEG = 1e12 * 360.0 / 10_000
+#: The limiter's range is left unlimited (the belt may turn for months, the board re-bases its
+#: step counts only then): beyond the firmware's default of ±1e12 steps, in degrees.
+UNLIMITED_DEG = 2e12 * 360.0 / 10_000
 
 
 def set_policy(cfg: VisionConfig, name: str, value) -> VisionConfig:
