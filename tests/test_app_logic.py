@@ -332,3 +332,22 @@ def test_background_requests_coalesce():
     time.sleep(0.1)
     job.wait()
     assert len(runs) == 2
+
+
+def test_a_video_file_source_loops_and_a_bad_one_is_named(tmp_path):
+    import cv2
+
+    from flyingbelt.app.camera import open_source
+
+    path = tmp_path / "clip.avi"
+    scene = SceneRenderer(FisheyeCamera(), duration_s=0.5)
+    out = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 10.0, (640, 480))
+    for _, frame in scene.frames():
+        out.write(frame)
+    out.release()
+    src = open_source(str(path))
+    frames = [src.read()[1] for _ in range(12)]  # 5 frames in the file: it loops
+    assert all(f.shape == (480, 640, 3) for f in frames)
+    assert np.abs(frames[0].astype(int) - frames[5].astype(int)).mean() < 3  # frame 0 again
+    with pytest.raises(FieldError, match=r"nothere\.avi"):
+        open_source(str(tmp_path / "nothere.avi"))

@@ -20,7 +20,7 @@ class BehaviourTab:
                   "accel_deg_s2": inst.settings.accel_deg_s2}
         rows, self.boxes, self.messages = [], {}, {}
         for name, label in FIELDS:
-            row, box = number_field(app, name, label, values[name], inst.set_behaviour,
+            row, box = number_field(name, label, values[name], inst.set_behaviour,
                                     f"fb-{name.replace('_', '-')}")
             rows.append(row)
             self.boxes[name], self.messages[name] = box, row.children[-1]

@@ -33,7 +33,7 @@ class CameraTab:
                         layout=w.Layout(width="auto"))
         save.add_class("fb-save-camera")
         self.msg = message("fb-camera-msg")
-        range_row, _ = number_field(app, "range_m", "interaction range [m]",
+        range_row, _ = number_field("range_m", "interaction range [m]",
                                     inst.settings.range_m, inst.set, "fb-range")
         self.loop = Loop("camera", CAMERA_FPS, self.step, self.on_loop_error)
         self.events = Event(source=self.image, watched_events=["click"])

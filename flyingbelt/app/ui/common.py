@@ -60,7 +60,7 @@ def labelled(label: str, widget: w.Widget, msg: Message | None = None) -> w.HBox
     return w.HBox([lab, widget, *([msg] if msg is not None else [])])
 
 
-def number_field(app, name: str, label: str, value: float, setter, cls: str, step=None):
+def number_field(name: str, label: str, value: float, setter, cls: str, step=None):
     """A FloatText whose every change goes through ``setter(name, value)``; for a refused value
     its reason is shown next to the field, and the saved value stays."""
     box = w.FloatText(value=value, step=step, layout=w.Layout(width="120px"))
