@@ -52,12 +52,13 @@ def page_ready_s(chromium, folder: Path, notebook: Path, selector: str) -> float
 
 def slider_to_plot_s(page, pid: int) -> tuple[list[float], list[float]]:
     browser.tab(page, "Stabilise")
-    page.wait_for_selector(".fb-design-plot[src]", timeout=120_000)
+    page.wait_for_function("() => document.querySelector('.fb-design').innerText.includes('taps')",
+                           timeout=120_000)  # the saved modes' design is on the page
+    time.sleep(1.0)
     handle = page.locator(".fb-sf .noUi-handle")
     times, cpu = [], []
     for k in range(RUNS):
         src = page.get_attribute(".fb-design-plot", "src")
-        time.sleep(0.5)  # the kernel idle before each release
         box = handle.bounding_box()
         x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
         page.mouse.move(x, y)
@@ -70,6 +71,7 @@ def slider_to_plot_s(page, pid: int) -> tuple[list[float], list[float]]:
             timeout=60_000)
         times.append(time.perf_counter() - t0)
         cpu.append(kernel_cpu_s(pid) - c0)
+        time.sleep(0.5)  # the kernel idle again before the next release
     return times, cpu
 
 
