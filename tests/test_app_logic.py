@@ -11,13 +11,14 @@ import pytest
 
 from flyingbelt.app.behaviour import UNLIMITED_DEG, limits_args, set_policy
 from flyingbelt.app.calibration import Calibration, check_trial
-from flyingbelt.app.camera import CameraModel, LiveTracker, SyntheticSource
+from flyingbelt.app.camera import CameraModel, LiveTracker
 from flyingbelt.app.coefficients import CoefficientFiles
 from flyingbelt.app.fields import FieldError
 from flyingbelt.app.installation import Installation
 from flyingbelt.app.monitor import Monitor, wrap_deg
 from flyingbelt.app.session import BoardError, Session
 from flyingbelt.app.settings import SIMULATED, AppSettings, SettingsStore
+from flyingbelt.app.sources import SyntheticSource
 from flyingbelt.app.stabilise import Stabiliser, figure_png
 from flyingbelt.modes import ModalSet
 from flyingbelt.shaping import default_shaper, design, paper_modes
@@ -337,7 +338,7 @@ def test_background_requests_coalesce():
 def test_a_video_file_source_loops_and_a_bad_one_is_named(tmp_path):
     import cv2
 
-    from flyingbelt.app.camera import open_source
+    from flyingbelt.app.sources import open_source
 
     path = tmp_path / "clip.avi"
     scene = SceneRenderer(FisheyeCamera(), duration_s=0.5)

@@ -9,19 +9,13 @@ from pathlib import Path
 
 from flyingbelt.app import behaviour
 from flyingbelt.app.calibration import Calibration, Trial
-from flyingbelt.app.camera import (
-    CameraModel,
-    LiveTracker,
-    Prefetch,
-    draw,
-    jpeg,
-    open_source,
-)
+from flyingbelt.app.camera import CameraModel, LiveTracker, draw, jpeg
 from flyingbelt.app.coefficients import CoefficientFiles
 from flyingbelt.app.fields import FieldError
 from flyingbelt.app.monitor import Monitor
 from flyingbelt.app.session import BoardError, Session, steps_to_deg
 from flyingbelt.app.settings import AppSettings, SettingsStore
+from flyingbelt.app.sources import Prefetch, open_source
 from flyingbelt.app.stabilise import Design, Stabiliser
 
 CAMERA_FPS = 15.0  # the live view's rate (the goal in the browser: >= 10)
