@@ -352,3 +352,34 @@ def test_a_video_file_source_loops_and_a_bad_one_is_named(tmp_path):
     assert np.abs(frames[0].astype(int) - frames[5].astype(int)).mean() < 3  # frame 0 again
     with pytest.raises(FieldError, match=r"nothere\.avi"):
         open_source(str(tmp_path / "nothere.avi"))
+
+
+def test_the_app_verb_serves_on_loopback_and_stops_with_its_server(tmp_path):
+    import os
+    import subprocess
+    import sys
+    import urllib.request
+
+    import psutil
+
+    from flyingbelt.app.server import free_port
+    from flyingbelt.params import REPO_ROOT
+
+    port = free_port()
+    env = {**os.environ, "PYTHONPATH": str(REPO_ROOT)}
+    cmd = [sys.executable, "-c", "import sys; from flyingbelt.cli import main; "
+           f"sys.exit(main(['app', '--port', '{port}', '--settings', '{tmp_path}']))"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True, env=env)
+    children = []
+    try:
+        line = proc.stdout.readline()
+        assert f"http://127.0.0.1:{port}/" in line
+        children = psutil.Process(proc.pid).children(recursive=True)
+        assert children, "Voilà runs as a child of the command"
+        with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=60) as r:
+            assert r.status == 200
+    finally:
+        proc.terminate()
+        proc.wait(30)
+    _, alive = psutil.wait_procs(children, timeout=15)
+    assert not alive, f"left running: {alive}"
