@@ -38,6 +38,10 @@ ROI = [(110, 50), (540, 40), (580, 250), (530, 440), (100, 430)]
 T_MS = 120_000
 
 
+LIVE_IMAGE_SHOWN = """() => { const i = document.querySelector('.fb-live');
+    return i !== null && i.complete && i.naturalWidth === 640; }"""
+
+
 def shot(page, folder, name):
     path = folder / f"{name}.png"
     page.screenshot(path=str(path), full_page=True)
@@ -128,8 +132,7 @@ def test_installer_end_to_end(tmp_path, board):
             # Camera: the live view; a new region of interest by clicks on the image
             fb_browser.tab(page, "Camera")
             page.click(".fb-camera-run")
-            expect(page.locator(".fb-live")).to_have_attribute("src", re.compile("blob:|data:"),
-                                                               timeout=T_MS)
+            page.wait_for_function(LIVE_IMAGE_SHOWN, timeout=T_MS)
             page.get_by_role("button", name="add region point").click()
             for u, v in ROI:
                 page.locator(".fb-live").click(position={"x": u, "y": v})
@@ -182,6 +185,7 @@ def test_installer_end_to_end(tmp_path, board):
                     errors.append(abs(wrap(float(m.group(1)) - truth)))
             shot(page, shots, "monitor")
             fb_browser.tab(page, "Camera")
+            page.wait_for_function(LIVE_IMAGE_SHOWN, timeout=T_MS)  # the view is back
             shot(page, shots, "camera")
             assert len(errors) >= 15, f"too few samples with a visitor: {errors}"
             close = sum(e < 10.0 for e in errors) / len(errors)
