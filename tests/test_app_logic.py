@@ -85,8 +85,10 @@ def test_a_refused_value_leaves_the_saved_file_alone(tmp_path):
     with pytest.raises(FieldError):
         inst.set("range_m", 0)
     assert (inst.store.vision_path.read_bytes(), inst.store.app_path.read_bytes()) == before
+    inst.store.save_app(inst.settings.with_value("tracking", True))
     again = Installation(tmp_path)  # a restart
     assert again.camera.cfg.idle_delay_s == 25 and again.settings.range_m == 4.0
+    assert not again.settings.tracking  # never resumed by itself
 
 
 # -- calibration -------------------------------------------------------------------------

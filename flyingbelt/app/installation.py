@@ -5,6 +5,7 @@ widgets (``flyingbelt.app.ui``) only call this; so do the tests."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
 from flyingbelt.app import behaviour
@@ -25,6 +26,8 @@ class Installation:
     def __init__(self, folder: str | Path | None = None) -> None:
         self.store = SettingsStore(folder)
         self.settings, msgs = self.store.load_app()
+        # a restarted app never moves the belt by itself: tracking waits for the installer
+        self.settings = replace(self.settings, tracking=False)
         self.vision, more = self.store.load_vision()
         modes, more2 = self.store.load_modes()
         self.messages: list[str] = [*msgs, *more, *more2]  # problems found while loading
