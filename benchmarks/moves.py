@@ -4,7 +4,7 @@ move_aware, move_aware_robust and move_aware_direct; the 180° residual vs const
 belts whose true frequencies are ±5 % off the design; targets that arrive mid-move; and the design
 wall time (median of 3, with the plain H2 design as the baseline, median of 5).
 
-Run: PYTHONPATH=$PWD .venv/bin/python benchmarks/moves.py   (about 3 min here)
+Run: .venv/bin/python benchmarks/moves.py   (about 3 min here)
 """
 
 import math

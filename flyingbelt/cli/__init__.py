@@ -10,9 +10,9 @@ from __future__ import annotations
 import argparse
 import sys
 
-from flyingbelt.cli import design, device, fleet, identify, lab, model, reproduce, track
+from flyingbelt.cli import app, design, device, fleet, identify, lab, model, reproduce, track
 
-GROUPS = (reproduce, model, design, identify, device, track, fleet, lab)
+GROUPS = (reproduce, model, design, identify, device, track, app, fleet, lab)
 
 
 def build_parser() -> argparse.ArgumentParser:
