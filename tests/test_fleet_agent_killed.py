@@ -8,19 +8,12 @@ import subprocess
 import sys
 import time
 
+from waiting import wait_for
+
 from flyingbelt.device import BeltClient
 from flyingbelt.fleet.coordinator import TargetStreamer
 from flyingbelt.fleet.sim import SimFleet
 from flyingbelt.params import REPO_ROOT
-
-
-def wait_for(pred, timeout_s, step_s=0.05):
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if pred():
-            return True
-        time.sleep(step_s)
-    return pred()
 
 
 def start_agent(fleet, belt):

@@ -5,19 +5,11 @@ import math
 import time
 
 import numpy as np
+from waiting import wait_for
 
 from flyingbelt.fleet import topics as tp
 from flyingbelt.fleet.coordinator import TargetStreamer
 from flyingbelt.fleet.sim import SimFleet
-
-
-def wait_for(pred, timeout_s, step_s=0.05):
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if pred():
-            return True
-        time.sleep(step_s)
-    return pred()
 
 
 def test_broker_restart_idles_reconnects_and_resumes_without_stale_targets(tmp_path):

@@ -11,7 +11,7 @@ from dataclasses import replace
 import numpy as np
 
 from flyingbelt.fleet.installation import Camera
-from flyingbelt.vision.synthetic import SceneRenderer, Walker
+from flyingbelt.vision.synthetic import SceneRenderer, Walker, present
 
 
 def floor_walkers() -> list[Walker]:
@@ -43,12 +43,7 @@ class MultiCameraScene:
 
     def truth(self, t: float) -> list[tuple[int, float, float]]:
         """(id, x_m, y_m) on the floor of everyone present at t."""
-        out = []
-        for w in self.walkers:
-            p = w.position(t)
-            if p is not None:
-                out.append((w.pid, *p))
-        return out
+        return present(self.walkers, t)
 
     def frames(self) -> Iterator[tuple[float, dict[str, np.ndarray]]]:
         """(t, {camera id: frame}) for the whole scene."""

@@ -53,6 +53,11 @@ def default_walkers() -> list[Walker]:
     ]
 
 
+def present(walkers, t: float) -> list[tuple[int, float, float]]:
+    """(id, x_m, y_m) of each walker present at t [s]."""
+    return [(w.pid, *p) for w in walkers if (p := w.position(t)) is not None]
+
+
 class SceneRenderer:
     def __init__(self, camera: FisheyeCamera | None = None, walkers=None, seed: int = 0,
                  fps: float = 10.0, duration_s: float = 75.0) -> None:
@@ -69,12 +74,7 @@ class SceneRenderer:
 
     def truth(self, t: float) -> list[tuple[int, float, float]]:
         """(id, x_m, y_m) of everyone in the scene at t."""
-        out = []
-        for w in self.walkers:
-            p = w.position(t)
-            if p is not None:
-                out.append((w.pid, *p))
-        return out
+        return present(self.walkers, t)
 
     def render(self, t: float) -> np.ndarray:
         light = 1.0 + 0.25 * math.sin(2 * math.pi * t / 60.0)  # a slow lighting change
