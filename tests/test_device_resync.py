@@ -43,10 +43,11 @@ def test_the_next_connection_works_after_garbage(board, what, capsys, monkeypatc
     assert main(["status", "--json"]) == 0, capsys.readouterr().err
 
 
-def test_replies_nobody_read_are_discarded_not_taken_as_answers(board):
+def test_replies_nobody_read_are_never_taken_as_answers(board):
+    # the virtual board drops what a client left unread when it hangs up; a real board keeps it
+    # in its buffers, and the client drains it (a fake peer checks that: test_device_client)
     with serial.Serial(board.port, 115200, timeout=0.5) as ser:
         ser.write(b"STATUS\nHELLO 1\nSTATUS\n")  # three replies left unread
     with BeltClient(board.port) as belt:
-        assert belt.drained > 0
         st = belt.status()
         assert st["state"] in ("STOPPED", "IDLE") and belt.skipped == 0

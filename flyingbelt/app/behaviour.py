@@ -7,6 +7,7 @@ from dataclasses import replace
 
 from flyingbelt.app.fields import FieldError, Limits
 from flyingbelt.app.settings import APP_LIMITS, AppSettings
+from flyingbelt.device.protocol import UNLIMITED_RANGE_DEG
 from flyingbelt.vision.config import VisionConfig
 
 POLICY_LIMITS = {
@@ -16,8 +17,8 @@ POLICY_LIMITS = {
 }
 
 #: The limiter's range is left unlimited (the belt may turn for months, the board re-bases its
-#: step counts only then): beyond the firmware's default of ±1e12 steps, in degrees.
-UNLIMITED_DEG = 2e12 * 360.0 / 10_000
+#: step counts only then).
+UNLIMITED_DEG = UNLIMITED_RANGE_DEG
 
 
 def set_policy(cfg: VisionConfig, name: str, value) -> VisionConfig:

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from flyingbelt.device import BeltClient, DeviceError, ProtocolError
-from flyingbelt.device.protocol import encode, format_angle
+from flyingbelt.device.protocol import encode
 from flyingbelt.planning import STEPS_PER_REV
 from flyingbelt.shaping.shaper import Shaper
 
@@ -142,6 +142,4 @@ class Session:
 
     def set_limits(self, lo_deg: float, hi_deg: float, speed_deg_s: float,
                    accel_deg_s2: float) -> None:
-        args = (format_angle(lo_deg), format_angle(hi_deg), f"{speed_deg_s:.3f}",
-                f"{accel_deg_s2:.3f}")
-        self._call("limits", lambda c: c.request(encode("LIMITS", *args)))
+        self._call("limits", lambda c: c.set_limits(lo_deg, hi_deg, speed_deg_s, accel_deg_s2))

@@ -18,6 +18,9 @@ from flyingbelt.shaping.coeffs import crc32_of_taps
 MAX_LINE = 200
 CHUNK_TAPS = 16
 PROTOCOL_VERSION = 1
+#: ``LIMITS`` with a range beyond ±1e12 steps leaves the stage's range unlimited (the board then
+#: re-bases whole turns away): twice that, in degrees of the 10 000-step stage.
+UNLIMITED_RANGE_DEG = 2e12 * 360.0 / 10_000
 #: The largest target angle the board accepts [deg] (a bigger one is refused with ERR 5).
 MAX_ANGLE_DEG = 36000.0
 
