@@ -4,6 +4,7 @@ naming the belt that failed, one upload at a time per board."""
 import json
 
 import numpy as np
+from waiting import wait_for
 
 from flyingbelt.cli import main
 from flyingbelt.fleet.sim import SimFleet
@@ -37,8 +38,14 @@ def test_upload_verifies_each_belt_and_names_the_failure(tmp_path, capsys):
             for b in ("1", "2"):  # the board's own STATUS, not the tool's word
                 st = c.command(b, "STATUS")
                 assert f"crc={crc:08x}" in st and f"taps={shaper.n}" in st
-        rc = main(["fleet", "status", "--installation", inst_file, "--json"])
-        status = json.loads(capsys.readouterr().out)
+
+        def fleet_status():
+            main(["fleet", "status", "--installation", inst_file, "--json"])
+            return json.loads(capsys.readouterr().out)
+
+        # the agent publishes its status every period: wait for the one after the failure
+        assert wait_for(lambda: fleet_status()["3"].get("board") is False, 10.0, 0.2)
+        status = fleet_status()
         assert status["1"]["crc"] == f"{crc:08x}" and status["1"]["taps"] == shaper.n
         assert status["3"]["online"] is True and status["3"]["board"] is False
         main(["fleet", "status", "--installation", inst_file])
