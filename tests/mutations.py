@@ -59,7 +59,8 @@ def m(name, area, file, old, new, tests, description):
     return Mutation(name, area, ((file, old, new),), tuple(tests), description)
 
 
-DEVICE = ("test_device_link.py",)
+DEVICE = ("test_device_link.py", "test_device_client.py", "test_device_sessions.py",
+          "test_device_resync.py")
 MUTATIONS: list[Mutation] = [
     # -- model -------------------------------------------------------------------------------
     m("swing-labels-swapped", "model", "flyingbelt/model/linear.py",
@@ -91,10 +92,18 @@ MUTATIONS: list[Mutation] = [
       ["test_modes_closed_forms.py", "test_simulation_invariants.py"],
       "the linear output row of the nutation ϑ2 has a wrong sign"),
     # -- shaping -----------------------------------------------------------------------------
-    m("n-min-bisection-early", "shaping", "flyingbelt/shaping/synthesis.py",
-      "    while hi - lo > 1:\n", "    while hi - lo > 2:\n",
+    m("n-min-search-one-long", "shaping", "flyingbelt/shaping/lp.py",
+      "        best, end = h, length_of(h)\n    return end, best[:end]\n\n\ndef coarse_to_fine",
+      "        best, end = h, length_of(h)\n    return end + 1, np.append(best[:end], 0.0)\n"
+      "\n\ndef coarse_to_fine",
       ["test_time_optimal_length.py", "test_shaper_closed_forms.py"],
-      "the n_min bisection stops one step early"),
+      "the n_min search ends one tap too long (its proof loop stops early)"),
+    m("n-min-proof-skipped", "shaping", "flyingbelt/shaping/lp.py",
+      "    end = length_of(best)\n    while end > 1:  # prove that one tap fewer is infeasible\n",
+      "    end = length_of(best)\n    while False:  # prove that one tap fewer is infeasible\n",
+      ["test_time_optimal_length.py", "test_shaper_closed_forms.py",
+       "test_shaper_speed_search.py"],
+      "the n_min search takes the first vertex's length without proving n_min − 1 infeasible"),
     m("lower-bound-too-high", "shaping", "flyingbelt/shaping/synthesis.py",
       "need = max((m.order + 1) * math.pi / (m.omega * math.sqrt(1 - m.xi**2)) for m in modes)",
       "need = max((m.order + 1.2) * math.pi / (m.omega * math.sqrt(1 - m.xi**2)) for m in modes)",
@@ -187,26 +196,26 @@ MUTATIONS: list[Mutation] = [
       DEVICE, "the client's command checksum is off by one bit"),
     # -- firmware core (C++: rebuild, ctest, then the device tests) ----------------------------
     m("fw-T-without-checksum", "firmware", CORE,
-      'strcmp(c, "STATUS") == 0 || strcmp(c, "STOP") == 0;',
-      'strcmp(c, "STATUS") == 0 || strcmp(c, "STOP") == 0 || strcmp(c, "T") == 0;',
+      "if (cmd.needs_checksum && !f.checked)",
+      'if (cmd.needs_checksum && !f.checked && strcmp(c, "T") != 0)',
       DEVICE, "the firmware accepts T without a checksum"),
     m("fw-checksum-not-compared", "firmware", CORE,
-      "xor_checksum(buf, size_t(star - buf)) != uint8_t(hi * 16 + lo)) {",
-      "false) {",
+      "xor_checksum(buf, size_t(star - buf)) != uint8_t(hi * 16 + lo))",
+      "false)",
       DEVICE, "the firmware accepts any *HH checksum"),
     m("fw-reply-checksum-off", "firmware", CORE,
       '"*%02X", xor_checksum(out, n));', '"*%02X", xor_checksum(out, n) ^ 1);',
       DEVICE, "the firmware's replies carry a wrong checksum"),
     m("fw-follower-skips-accel-check", "firmware", CORE,
-      "if (fabs(v_track) <= v_max && fabs(v_track - v) <= dv_max * (1 + 1e-6) && can_stop) {",
-      "if (fabs(v_track) <= v_max && can_stop) {",
+      "const bool within_accel = fabs(v_track - v) <= dv_max * (1 + 1e-6);",
+      "const bool within_accel = true;",
       DEVICE, "the C++ follower skips its acceleration check while tracking"),
     m("fw-fir-drops-last-tap", "firmware", CORE,
       "  for (size_t i = 0; i < n_; ++i) {\n    const float p = taps_[i] * ring_[j];",
       "  for (size_t i = 0; i + 1 < n_; ++i) {\n    const float p = taps_[i] * ring_[j];",
       DEVICE, "the firmware's FIR forgets its last tap"),
     m("fw-store-skips-crc", "firmware", CORE,
-      "  if (taps_crc(stage_, sn_) != scrc_) return Err::kCrc;\n", "",
+      "  if (taps_crc(stage_, sn_) != scrc_)\n", "  if (false)\n",
       DEVICE, "the coefficient store commits an upload whose CRC is wrong"),
 ]
 
