@@ -184,7 +184,7 @@ def table_csv(results: dict, strategies=STRATEGIES, columns=COLUMNS) -> str:
 
 @dataclass(frozen=True)
 class Acceptance:
-    """One shaped strategy against issue 4's bar: residual torsion pk-pk ≥ ``factor``× below
+    """One shaped strategy against the acceptance bar: residual torsion pk-pk ≥ ``factor``× below
     constant velocity, and the belt settled (0.5°) ≤ 0.5 s after the shaper's last tap."""
 
     strategy: str
