@@ -11,15 +11,7 @@
 #include "fb_core.h"
 #include "sim_stepper.h"
 
-static int g_failed = 0, g_checks = 0;
-#define CHECK(cond)                                                             \
-  do {                                                                          \
-    ++g_checks;                                                                 \
-    if (!(cond)) {                                                              \
-      ++g_failed;                                                               \
-      fprintf(stderr, "%s:%d: CHECK failed: %s\n", __FILE__, __LINE__, #cond);  \
-    }                                                                           \
-  } while (0)
+#include "check.h"
 
 static inline int test_summary() {
   printf("%d passed, %d failed\n", g_checks - g_failed, g_failed);

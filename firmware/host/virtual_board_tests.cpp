@@ -21,15 +21,7 @@
 
 #include "fb_core.h"
 
-static int g_failed = 0, g_checks = 0;
-#define CHECK(cond)                                                              \
-  do {                                                                           \
-    ++g_checks;                                                                  \
-    if (!(cond)) {                                                               \
-      ++g_failed;                                                                \
-      fprintf(stderr, "%s:%d: CHECK failed: %s\n", __FILE__, __LINE__, #cond); \
-    }                                                                            \
-  } while (0)
+#include "check.h"
 
 static const char* g_exe = nullptr;
 
