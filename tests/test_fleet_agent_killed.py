@@ -33,7 +33,8 @@ def test_killed_agent_goes_offline_and_its_belt_idles(tmp_path):
             coord = fleet.client().connect()
             assert wait_for(lambda: all(coord.status.get(b, {}).get("online")
                                         for b in procs), 15)
-            assert all(r.ok for r in coord.home(list(procs), timeout_s=40))
+            homed = coord.home(list(procs), timeout_s=40)
+            assert all(r.ok for r in homed), homed
             streamer = TargetStreamer(coord.client, list(procs)).start()
             streamer.set("1", math.radians(60.0))
             streamer.set("2", math.radians(-50.0))

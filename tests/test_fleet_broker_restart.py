@@ -17,7 +17,8 @@ def test_broker_restart_idles_reconnects_and_resumes_without_stale_targets(tmp_p
     with SimFleet(2, directory=tmp_path, silence_s=1.0) as fleet:
         agents = {a.belt.id: a for a in fleet.agent.belts}
         coord = fleet.client().connect()
-        assert all(r.ok for r in coord.home(belts, timeout_s=40))
+        homed = coord.home(belts, timeout_s=40)
+        assert all(r.ok for r in homed), homed
         streamer = TargetStreamer(coord.client, belts).start()
         streamer.set("1", math.radians(30.0))
         streamer.set("2", math.radians(-40.0))

@@ -41,7 +41,8 @@ def test_targets_reach_each_belt_through_the_broker(tmp_path):
     targets = BeltPolicies(inst).update(0.0, [visitor])
     with SimFleet(inst=inst, lockstep=True, directory=tmp_path) as fleet, \
             fleet.client() as coord:
-        assert all(r.ok for r in coord.home(["1", "2"]))
+        homed = coord.home(["1", "2"])
+        assert all(r.ok for r in homed), homed
         streamer = TargetStreamer(coord.client, ["1", "2"]).start()
         for b, a in targets.items():
             streamer.set(b, a)
@@ -62,7 +63,8 @@ def test_fleet_run_streams_to_every_belt(tmp_path, capsys):
 
     with SimFleet(2, lockstep=True, directory=tmp_path / "f") as fleet, \
             fleet.client() as coord:
-        assert all(r.ok for r in coord.home(["1", "2"]))
+        homed = coord.home(["1", "2"])
+        assert all(r.ok for r in homed), homed
         text = "\n".join([
             "[broker]", f"port = {fleet.files.port}",
             f'secrets = "{fleet.dir / "secrets.toml"}"',

@@ -32,7 +32,8 @@ def fleet(tmp_path_factory):
     inst = type(inst)(inst.belts[2:], (), inst.broker, 2.0)  # belts "3" and "4"
     with SimFleet(inst=inst, lockstep=True, directory=d) as f:
         with f.client() as c:
-            assert all(r.ok for r in c.home(["3", "4"]))
+            homed = c.home(["3", "4"])
+            assert all(r.ok for r in homed), homed
         yield f
 
 

@@ -89,7 +89,8 @@ class BeltAgent:
         self.keep_latencies = keep_latencies
         self.refusals: list[tuple[str, int, str]] = []  # (leaf, code, message), for tests
         self.client = None
-        self.connected = threading.Event()
+        self.connected = threading.Event()  # connected and subscribed
+        self._sub_mid = -1
         self._cv = threading.Condition()
         self._io = threading.Lock()  # held while talking to the board
         self._targets: collections.deque[tuple[tp.Target, float]] = collections.deque()
@@ -120,6 +121,7 @@ class BeltAgent:
                                   will=(self.topic("status"), self._will()))
         self.client.on_connect = self._on_connect
         self.client.on_disconnect = self._on_disconnect
+        self.client.on_subscribe = self._on_subscribe
         self.client.on_message = self._on_message
         start(self.client)
 
@@ -128,8 +130,19 @@ class BeltAgent:
             log.error("belt %s: the broker refused the agent: %s", self.belt.id, reason)
             return
         self.count.broker_reconnects += 1  # connections so far; reported minus the first
-        client.subscribe([(self.topic("target"), 0), (self.topic("cmd"), 1),
-                          (self.topic("ota"), 1)])
+        _, self._sub_mid = client.subscribe([(self.topic("target"), 0), (self.topic("cmd"), 1),
+                                             (self.topic("ota"), 1)])
+
+    def _on_subscribe(self, client, userdata, mid, reason_codes, props=None) -> None:
+        # connected only once the broker has the subscriptions: a command published before
+        # that would be routed to nobody and never acknowledged
+        if mid != self._sub_mid:
+            return
+        refused = [str(r) for r in reason_codes if r.is_failure]
+        if refused:
+            log.error("belt %s: the broker refused the agent's subscriptions: %s",
+                      self.belt.id, ", ".join(refused))
+            return
         self.connected.set()
         self._publish_status()
 

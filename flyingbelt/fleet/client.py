@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from flyingbelt.device.protocol import upload_lines
 from flyingbelt.fleet import topics as tp
 from flyingbelt.fleet.installation import Installation
-from flyingbelt.fleet.mqtt import connect, make_client
+from flyingbelt.fleet.mqtt import connect, make_client, subscribe
 from flyingbelt.shaping.coeffs import crc32_of_taps
 
 BOARD_TICK_US, BOARD_MAX_TAPS = 10000, 4096  # firmware/PROTOCOL.md
@@ -51,8 +51,8 @@ class FleetClient:
 
     def connect(self, timeout_s: float = 5.0) -> FleetClient:
         connect(self.client, timeout_s)
-        self.client.subscribe([(f"{self.root}/belt/+/ack", 1),
-                               (f"{self.root}/belt/+/status", 1)])
+        subscribe(self.client, [(f"{self.root}/belt/+/ack", 1),
+                                (f"{self.root}/belt/+/status", 1)], timeout_s)
         if self.coordinator_topic:
             doc = {"online": True, "name": self.name, "t": round(time.time(), 3)}
             self.client.publish(self.coordinator_topic, json.dumps(doc), 1, retain=True)

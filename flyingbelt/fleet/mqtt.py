@@ -10,6 +10,10 @@ from urllib.parse import urlparse
 import paho.mqtt.client as mqtt
 
 RECONNECT_MIN_S, RECONNECT_MAX_S = 0.1, 2.0  # paho's back-off doubles between these
+# A peer that stops answering (a hung process, a cut cable) is dropped after 1.5 × this; a
+# process that dies closes its socket and is seen at once. Short keep-alives disconnect healthy
+# clients on a busy computer whose network thread is late.
+KEEPALIVE_S = 5
 
 
 @dataclass(frozen=True)
@@ -45,7 +49,7 @@ def make_client(url: str, user: str, password: str, client_id: str = "",
     return c
 
 
-def connect(c: mqtt.Client, timeout_s: float = 5.0, keepalive_s: int = 2) -> None:
+def connect(c: mqtt.Client, timeout_s: float = 5.0, keepalive_s: int = KEEPALIVE_S) -> None:
     """Connect and start paho's network thread; raise if the broker refuses (wrong password,
     no such user) or does not answer."""
     done = threading.Event()
@@ -74,7 +78,35 @@ def connect(c: mqtt.Client, timeout_s: float = 5.0, keepalive_s: int = 2) -> Non
         prev(c, None, None, result[0], None)
 
 
-def start(c: mqtt.Client, keepalive_s: int = 2) -> None:
+def subscribe(c: mqtt.Client, topics: list[tuple[str, int]], timeout_s: float = 5.0) -> None:
+    """Subscribe and wait for the broker's SUBACK (until then, messages are not routed to us);
+    raise if it refuses a topic or does not answer."""
+    cv = threading.Condition()
+    acks: dict[int, list] = {}  # by message id: the SUBACK may come before subscribe() returns
+
+    def on_subscribe(client, userdata, mid, reason_codes, props=None):
+        with cv:
+            acks[mid] = list(reason_codes)
+            cv.notify_all()
+
+    prev = c.on_subscribe
+    c.on_subscribe = on_subscribe
+    try:
+        rc, mid = c.subscribe(topics)
+        if rc != mqtt.MQTT_ERR_SUCCESS:
+            raise ConnectionError(f"cannot subscribe: {mqtt.error_string(rc)}")
+        with cv:
+            if not cv.wait_for(lambda: mid in acks, timeout_s):
+                raise ConnectionError(f"the broker did not confirm the subscriptions within "
+                                      f"{timeout_s:g} s")
+    finally:
+        c.on_subscribe = prev
+    refused = [t for (t, _), r in zip(topics, acks[mid], strict=False) if r.is_failure]
+    if refused:
+        raise ConnectionError(f"the broker refused the subscriptions to {', '.join(refused)}")
+
+
+def start(c: mqtt.Client, keepalive_s: int = KEEPALIVE_S) -> None:
     """Connect in the background and keep reconnecting (an agent must survive a broker that
     is down when it starts)."""
     b = c._fb_url
