@@ -6,6 +6,7 @@ import time
 
 import numpy as np
 import pytest
+from waiting import wait_for
 
 from flyingbelt.device.protocol import checksum
 from flyingbelt.fleet import topics as tp
@@ -123,7 +124,8 @@ def test_attacks_are_refused_logged_and_never_reach_motion(fleet, caplog):
     # the legitimate path works: one good target moves belt 4's frame counter by exactly one
     publish(coord.client, tp.topic("4", "target"),
             tp.encode_target(int(time.time() * 1e6), 1, 30.0), qos=0)
-    time.sleep(0.3)
+    assert wait_for(lambda: int(board_state(coord, "4")["frames"]) > int(before["4"]["frames"]),
+                    10.0)
     assert int(board_state(coord, "4")["frames"]) == int(before["4"]["frames"]) + 1
     coord.close()
 
