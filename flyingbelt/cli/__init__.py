@@ -11,8 +11,9 @@ import argparse
 import sys
 
 from flyingbelt.cli import app, design, device, fleet, identify, lab, model, reproduce, track
+from flyingbelt.cli import twin as twin_cli
 
-GROUPS = (reproduce, model, design, identify, device, track, app, fleet, lab)
+GROUPS = (reproduce, model, design, identify, device, track, app, fleet, lab, twin_cli)
 
 
 def build_parser() -> argparse.ArgumentParser:
