@@ -50,9 +50,10 @@ def _fir(strategy: MoveStrategy, rev: int):
 
 def router_board(strategy: MoveStrategy, angles_deg: np.ndarray,
                  v_max_deg_s: float = V_MAX_DEG_S, a_max_deg_s2: float = A_MAX_DEG_S2,
-                 rev: int = STEPS_PER_REV) -> np.ndarray:
+                 rev: int = STEPS_PER_REV, shaped: list | None = None) -> np.ndarray:
     """``BoardModel``'s tick with ``RouterStream`` as the FIR (see the module's doc); with one
-    shaper, the plain FIR: then it is ``BoardModel`` while no whole turn is re-based."""
+    shaper, the plain FIR: then it is ``BoardModel`` while no whole turn is re-based. ``shaped``,
+    if given, collects (limited target, shaped output) per tick [steps]."""
     per_deg = rev / 360.0
     v_max = np.float32(np.float32(v_max_deg_s) * per_deg)
     accel = np.float32(np.float32(a_max_deg_s2) * per_deg)
@@ -66,6 +67,8 @@ def router_board(strategy: MoveStrategy, angles_deg: np.ndarray,
         x += float(v) * float(dt)
         p = math.floor(x + 0.5)
         y = np.float32(router.step(float(np.float32(s))))
+        if shaped is not None:
+            shaped.append((s, float(y)))
         v, _ = follower_next(v, _round_half_away(float(y)), p, _round_half_away(s), dt, v_max,
                              accel)
         v = np.float32(v)

@@ -10,6 +10,8 @@ is the one nearest the belt, the policy the vision applies).
   rotor) about their values at rest (t = 0): rms (√ of the mean square) and peak (max |·|) over
   the tracking ticks [deg].
 * **nutation**: ϑ2 − ϑ2,eq, rms and peak over the tracking ticks [deg].
+* **slack**: how long any cable was slack (tension ≤ 0) over the whole run [s]: the rigid-
+  cable model does not hold there, and the figures of that strategy only say "far too much".
 * **lag**: the delay τ ∈ [0, 5 s] (10 ms grid) that minimises the rms of wrap(ε2(t) − φ(t − τ))
   over the ticks where both t and t − τ are tracking: how far behind its visitor the buckle is.
 * **turn latency**: at each change of the followed visitor whose bearing jumps by more than
@@ -92,6 +94,7 @@ class TwinMetrics:
     nutation_peak_deg: float
     lag_s: float
     turn_latency_s: float
+    slack_s: float
 
 
 def measure(name: str, res: SimResult, bearing: np.ndarray, who: np.ndarray) -> TwinMetrics:
@@ -107,4 +110,5 @@ def measure(name: str, res: SimResult, bearing: np.ndarray, who: np.ndarray) -> 
     return TwinMetrics(name, d(rms(e)), d(float(np.percentile(e, 95))) if e.size else math.nan,
                        d(rms(tors)), d(peak(tors)), d(rms(tw)), d(peak(tw)), d(rms(nut)),
                        d(peak(nut)), lag_s(eps, bearing),
-                       float(np.median(turns)) if turns else math.nan)
+                       float(np.median(turns)) if turns else math.nan,
+                       float(np.sum(np.any(res.tensions_N <= 0, axis=0))) * TICK_S)

@@ -9,7 +9,7 @@ from flyingbelt.twin.metrics import TwinMetrics
 
 HEAD = ("strategy", "firmware", "facing rms [°]", "facing p95 [°]", "α − ε2 rms [°]",
         "α − ε2 peak [°]", "twist rms [°]", "twist peak [°]", "nutation rms [°]",
-        "nutation peak [°]", "lag [s]", "turn latency [s]")
+        "nutation peak [°]", "lag [s]", "turn latency [s]", "slack cable [s]")
 
 
 def _cell(v) -> str:

@@ -11,6 +11,7 @@ import cv2
 import numpy as np
 
 from flyingbelt.twin import scene
+from flyingbelt.twin.crowd import BELT_KEEP_OUT_M
 from flyingbelt.twin.targets import TICK_S
 
 SCALE = 2  # frames are drawn at twice the camera's resolution
@@ -27,6 +28,13 @@ def _arrow(img, camera, angle_rad: float, length: int, color, width: int) -> Non
 def draw(frame: np.ndarray, t: float, result) -> np.ndarray:
     cam = result.camera
     img = cv2.resize(frame, None, fx=SCALE, fy=SCALE, interpolation=cv2.INTER_NEAREST)
+    if cam.roi_px:  # the room's walls
+        walls = (SCALE * np.array(cam.roi_px)).astype(np.int32).reshape(-1, 1, 2)
+        cv2.polylines(img, [walls], True, (255, 200, 0), 1)
+    ring = [cam.world_to_pixel(BELT_KEEP_OUT_M * math.cos(a), BELT_KEEP_OUT_M * math.sin(a))
+            for a in np.linspace(0, 2 * math.pi, 24)]
+    cv2.polylines(img, [(SCALE * np.array(ring)).astype(np.int32).reshape(-1, 1, 2)], True,
+                  (200, 200, 200), 1)  # the belt
     k = min(round(t / TICK_S), result.t.size - 1)
     who = result.followed[k]
     for pid, x, y in result.crowd.present(t):
