@@ -75,3 +75,12 @@ def test_unknown_names_are_refused():
         check_names(["h2", "fast"])
     with pytest.raises(ValueError, match="unknown board 'real'"):
         run_board(build("none", None), np.zeros(3), board="real")
+
+
+def test_the_virtual_board_moves_the_stage_as_the_board_model(modes):
+    h2 = build("h2", modes)
+    targets = _visitors(1500, seed=8)
+    real, what = run_board(h2, targets, board="virtual")
+    model, _ = run_board(h2, targets, board="model")
+    assert what == "virtual board"
+    assert np.array_equal(real, model)
