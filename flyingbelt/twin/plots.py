@@ -15,7 +15,7 @@ def _wrapped(a: np.ndarray) -> np.ndarray:
     return np.degrees(np.arctan2(np.sin(a), np.cos(a)))
 
 
-def facing(result, path: str | Path):
+def facing(result, path: str | Path | None = None):
     """The followed visitor's bearing (ground truth), the vision's target and each strategy's
     buckle direction ε2, wrapped to ±180°."""
     fig, ax = plt.subplots(figsize=(10, 4))
@@ -29,11 +29,12 @@ def facing(result, path: str | Path):
            title="where the buckle faces")
     ax.legend(fontsize=7, ncol=3, loc="lower left")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    if path is not None:
+        fig.savefig(path, dpi=110)
     return fig
 
 
-def vibration(result, path: str | Path):
+def vibration(result, path: str | Path | None = None):
     """α − ε2 and the twist about their rest values, per strategy."""
     fig, axes = plt.subplots(2, 1, figsize=(10, 5), sharex=True)
     for name, run in result.runs.items():
@@ -47,7 +48,8 @@ def vibration(result, path: str | Path):
         ax.set_ylim(-30, 30)
     axes[0].legend(fontsize=7, ncol=4)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    if path is not None:
+        fig.savefig(path, dpi=110)
     return fig
 
 
