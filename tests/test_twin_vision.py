@@ -8,6 +8,7 @@ import pytest
 
 from flyingbelt.twin.perception import floor_xy, track_errors
 from flyingbelt.twin.run import TwinConfig, perceive
+from flyingbelt.twin.targets import held_targets
 
 
 @pytest.fixture(scope="module")
@@ -39,9 +40,7 @@ def test_every_visitor_who_stays_is_tracked(seen):
 
 
 def test_the_followed_visitor_is_faced_by_the_vision_target(seen):
-    crowd, records, t, bearing, who, camera = seen
-    from flyingbelt.twin.targets import held_targets
-
+    _, records, t, bearing, who, _ = seen
     target = held_targets(records, t, delay_s=0.0)
     ok = (who >= 0) & (t > 6.0)  # once the first visitor stands, the second passes by
     diff = np.abs(np.degrees(np.arctan2(np.sin(target - bearing), np.cos(target - bearing))))
