@@ -70,3 +70,16 @@ def test_a_room_has_its_belts_as_holes():
     poly = room.polygon()
     assert len(poly.interiors) == 2
     assert poly.area == pytest.approx(8 * 6 - 2 * math.pi * BELT_KEEP_OUT_M**2, rel=0.03)
+
+
+def test_a_visitor_whose_door_is_taken_enters_once_it_is_free():
+    # the first stands 5 s half a metre inside the door; the second arrives meanwhile
+    plans = [Plan(1, 0.5, (-3.5, 0.0), ((-3.0, 0.0, 5.0),), (3.9, 0.0)),
+             Plan(2, 1.0, (-3.5, 0.0), ((3.0, 1.0, 0.0),), (3.9, 1.0))]
+    tracks = simulate_crowd(12.0, plans)
+    first, second = tracks.times[1], tracks.times[2]
+    assert first[0] == pytest.approx(0.5)
+    assert second[0] > 1.0  # not on top of the first
+    assert second.size > 0 and second[0] < 11.0  # but it did come in
+    pair, _ = _closest(tracks)
+    assert pair >= 2 * 0.22

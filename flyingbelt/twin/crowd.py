@@ -132,17 +132,20 @@ def simulate_crowd(duration_s: float, plans: list[Plan] | None = None, room: Roo
     stops: dict[int, list[tuple[int, float]]] = {}  # pid → [(stage id, stop s)]
     resume: dict[int, float] = {}  # agent id → when it walks on
     stage_of: dict[int, int] = {}
+    journeys: dict[int, tuple[int, list[int]]] = {}
     log: dict[int, list[tuple[float, float, float]]] = {p.pid: [] for p in pending}
     for k in range(round(duration_s / DT_S) + 1):
         t = k * DT_S
         while pending and pending[0].t_enter <= t:
             p = pending[0]
-            jid, stages = _journey(sim, p, jitters[p.pid])
+            if p.pid not in journeys:
+                journeys[p.pid] = _journey(sim, p, jitters[p.pid])
+            jid, stages = journeys[p.pid]
             try:
                 aid = sim.add_agent(jps.CollisionFreeSpeedModelAgentParameters(
                     journey_id=jid, stage_id=stages[0], position=p.start,
                     desired_speed=speeds[p.pid], radius=p.radius_m))
-            except Exception:  # the door is taken: try again next step
+            except RuntimeError:  # somebody stands in the door: try again next step
                 break
             pending.pop(0)
             agents[aid], stage_of[aid] = p.pid, stages[0]
