@@ -44,3 +44,22 @@ def test_a_negative_duration_is_refused(tmp_path, capsys):
     assert main(["twin", "--duration", "-5", "--out", str(out)]) == 2
     assert "--duration must be > 0 s, got -5" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_two_belts_get_a_row_each(tmp_path, capsys):
+    out = tmp_path / "twin"
+    rc = main(["twin", "--duration", "6", "--strategies", "none", "--belt", "0,0", "--belt",
+               "2.5,1.5", "--out", str(out), "--no-progress", "--no-video"])
+    assert rc == 0
+    rows = list(csv.DictReader((out / "twin_table.csv").open()))
+    assert [r["strategy"] for r in rows] == ["none @ b1", "none @ b2"]
+    assert rows[0]["facing_rms_deg"] != rows[1]["facing_rms_deg"]
+
+
+def test_a_belt_outside_the_room_or_unreadable_is_refused(tmp_path, capsys):
+    out = tmp_path / "twin"
+    assert main(["twin", "--belt", "5,0", "--out", str(out)]) == 2
+    assert "belt 1 at (5, 0) m is not inside" in capsys.readouterr().err
+    assert main(["twin", "--belt", "1;2", "--out", str(out)]) == 2
+    assert "--belt takes an X,Y floor position [m], got '1;2'" in capsys.readouterr().err
+    assert not out.exists()

@@ -83,3 +83,16 @@ def test_a_visitor_whose_door_is_taken_enters_once_it_is_free():
     assert second.size > 0 and second[0] < 11.0  # but it did come in
     pair, _ = _closest(tracks)
     assert pair >= 2 * 0.22
+
+
+@pytest.mark.parametrize(("belts", "plans", "message"), [
+    (((3.9, 0.0),), [], "belt 1 at \\(3.9, 0\\) m is not inside the 8 × 6 m room"),
+    (((0.0, 0.0), (0.8, 0.0)), [], "belts 1 and 2 are 0.80 m apart"),
+    (((0.0, 0.0),), [Plan(1, 0.5, (-3.5, 0.0), ((0.3, 0.3, 0.0),), (3.9, 0.0))],
+     "visitor 1: \\(0.3, 0.3\\) m is inside belt 1's keep-out circle"),
+    (((0.0, 0.0),), [Plan(1, 0.5, (-4.5, 0.0), ((2.0, 2.0, 0.0),), (3.9, 0.0))],
+     "visitor 1: \\(-4.5, 0\\) m is outside the room"),
+])
+def test_impossible_rooms_and_plans_are_refused(belts, plans, message):
+    with pytest.raises(ValueError, match=message):
+        simulate_crowd(5.0, plans, Room(belts=belts))

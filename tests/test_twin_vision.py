@@ -6,9 +6,10 @@ import math
 import numpy as np
 import pytest
 
+from flyingbelt.fleet.installation import Belt
 from flyingbelt.twin.perception import floor_xy, track_errors
 from flyingbelt.twin.run import TwinConfig, perceive
-from flyingbelt.twin.targets import held_targets
+from flyingbelt.twin.targets import belt_targets, followed_truth, held_targets
 
 
 @pytest.fixture(scope="module")
@@ -55,3 +56,24 @@ def test_a_seed_repeats_the_perception(seen):
         assert (a.t, a.visitors, a.chosen, a.target) == (b.t, b.visitors, b.chosen, b.target)
     other = perceive(TwinConfig(duration_s=8.0, seed=1), progress=False)
     assert any(a.visitors != b.visitors for a, b in zip(again[1], other[1], strict=True))
+
+
+def test_the_coordinator_picks_for_the_belt_under_the_camera_what_the_pipeline_does(seen):
+    _, records, t, _, _, camera = seen
+    b1 = Belt("b1", 0.0, 0.0, camera.home_rad)
+    got = belt_targets(records, camera, [b1], t, 0.1)["b1"]
+    assert np.array_equal(got, held_targets(records, t, 0.1))
+
+
+def test_a_second_belt_faces_its_own_nearest_visitor(seen):
+    crowd, records, t, _, _, camera = seen
+    b2 = Belt("b2", 2.5, 1.5, camera.home_rad)
+    target = belt_targets(records, camera, [b2], t, 0.0)["b2"]
+    bearing, who, _ = followed_truth(crowd, t, camera, (2.5, 1.5))
+    ok = (who >= 0) & (t > 6.0)
+    diff = np.abs(np.degrees(np.arctan2(np.sin(target - bearing), np.cos(target - bearing))))
+    assert np.mean(diff[ok] < 5.0) > 0.8
+    # and that is not where the belt under the camera looks
+    b1 = followed_truth(crowd, t, camera)[0]
+    assert np.mean(np.abs(np.arctan2(np.sin(b1 - bearing), np.cos(b1 - bearing)))[ok]
+                   > 10 * math.pi / 180) > 0.5

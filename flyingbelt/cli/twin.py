@@ -12,14 +12,22 @@ def cmd_twin(args) -> int:
     from flyingbelt import quick
     from flyingbelt.io import atomic_write_text
     from flyingbelt.twin import plots, table, video
+    from flyingbelt.twin.crowd import Room
     from flyingbelt.twin.run import TwinConfig, run_twin
 
     duration = args.duration if args.duration is not None else (
         20.0 if args.quick or quick() else 60.0)
     if not (math.isfinite(duration) and duration > 0):
         raise ValueError(f"--duration must be > 0 s, got {duration:g}")
+    belts = []
+    for text in args.belt or ["0,0"]:
+        try:
+            x, y = (float(v) for v in text.split(","))
+        except ValueError:
+            raise ValueError(f"--belt takes an X,Y floor position [m], got {text!r}") from None
+        belts.append((x, y))
     cfg = TwinConfig(duration_s=duration, strategies=tuple(args.strategies), seed=args.seed,
-                     board=args.board)
+                     board=args.board, room=Room(belts=tuple(belts)))
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     result = run_twin(cfg, progress=not args.no_progress)
@@ -53,6 +61,9 @@ def register(sub) -> None:
     p.add_argument("--strategies", nargs="+", default=list(DEFAULT), metavar="NAME",
                    help=f"among {', '.join(NAMES)} (default: {' '.join(DEFAULT)})")
     p.add_argument("--out", default="twin-out", help="folder for the table, plots and video")
+    p.add_argument("--belt", action="append", metavar="X,Y",
+                   help="a belt's floor position [m] in the 8 x 6 m room, the camera over 0,0; "
+                   "repeat for several (default: one belt at 0,0; negative: --belt=-1.5,2)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--board", choices=BOARDS, default="model",
                    help="'model': the Python mirror of the firmware (bit-exact); 'virtual': "

@@ -46,6 +46,28 @@ class Room:
     belts: tuple[tuple[float, float], ...] = ((0.0, 0.0),)
     keep_out_m: float = BELT_KEEP_OUT_M
 
+    def check(self, plans: list[Plan]) -> None:
+        """A clear error for a belt outside the room or overlapping another, and for a plan
+        that starts, stops or leaves where nobody can stand."""
+        hx, hy, r = self.half_x, self.half_y, self.keep_out_m
+        for k, (x, y) in enumerate(self.belts):
+            if not (abs(x) <= hx - r and abs(y) <= hy - r):
+                raise ValueError(f"belt {k + 1} at ({x:g}, {y:g}) m is not inside the "
+                                 f"{2 * hx:g} × {2 * hy:g} m room")
+        for (k, a), (j, b) in itertools.combinations(enumerate(self.belts), 2):
+            if math.dist(a, b) < 2 * r:
+                raise ValueError(f"belts {k + 1} and {j + 1} are {math.dist(a, b):.2f} m "
+                                 f"apart: they need at least {2 * r:g} m")
+        for p in plans:
+            for x, y in (p.start, *((w[0], w[1]) for w in p.waypoints), p.exit):
+                if not (abs(x) < hx and abs(y) < hy):
+                    raise ValueError(f"visitor {p.pid}: ({x:g}, {y:g}) m is outside the room")
+                near = [k + 1 for k, b in enumerate(self.belts)
+                        if math.dist(b, (x, y)) < r + p.radius_m]
+                if near:
+                    raise ValueError(f"visitor {p.pid}: ({x:g}, {y:g}) m is inside belt "
+                                     f"{near[0]}'s keep-out circle")
+
     def polygon(self) -> Polygon:
         hx, hy = self.half_x, self.half_y
         holes = [Point(b).buffer(self.keep_out_m, quad_segs=8).exterior.coords
@@ -122,6 +144,7 @@ def simulate_crowd(duration_s: float, plans: list[Plan] | None = None, room: Roo
         raise ValueError(f"duration must be > 0 s, got {duration_s}")
     plans = default_plans() if plans is None else plans
     room = room or Room()
+    room.check(plans)
     rng = np.random.default_rng(seed)
     sim = jps.Simulation(model=jps.CollisionFreeSpeedModel(), geometry=room.polygon(), dt=DT_S)
     pending = sorted(plans, key=lambda p: p.t_enter)

@@ -22,11 +22,12 @@ def facing(result, path: str | Path | None = None):
     t = result.t
     ax.plot(t, _wrapped(result.bearing_rad), "k.", ms=1.5, label="followed visitor (truth)")
     ax.plot(t, _wrapped(result.targets_rad), color="0.6", lw=0.8, label="vision target")
-    for name, run in result.runs.items():
+    for run in result.first:
+        name = run.name
         n = min(t.size, run.sim.t.size)
         ax.plot(t[:n], _wrapped(run.sim.epsilon2[:n]), lw=1, label=f"buckle, {name}")
     ax.set(xlabel="t [s]", ylabel="direction [deg]", ylim=(-185, 185),
-           title="where the buckle faces")
+           title=f"where the buckle of {result.belts[0].id} faces")
     ax.legend(fontsize=7, ncol=3, loc="lower left")
     fig.tight_layout()
     if path is not None:

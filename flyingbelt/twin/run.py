@@ -10,17 +10,18 @@ from dataclasses import dataclass, field
 import numpy as np
 from tqdm.auto import tqdm
 
+from flyingbelt.fleet.installation import Belt
 from flyingbelt.model.linear import linearize
 from flyingbelt.model.simulate import SimResult
 from flyingbelt.params import BeltParams, load_belt
 from flyingbelt.twin import scene
 from flyingbelt.twin.belt import simulate_belt
-from flyingbelt.twin.crowd import CrowdTracks, Room, simulate_crowd
+from flyingbelt.twin.crowd import CrowdTracks, Room, default_plans, simulate_crowd
 from flyingbelt.twin.firmware import BOARDS, run_board, stage_angle
 from flyingbelt.twin.metrics import TwinMetrics, measure
 from flyingbelt.twin.perception import observe, track_errors
 from flyingbelt.twin.strategies import DEFAULT, build, check_names
-from flyingbelt.twin.targets import followed_truth, held_targets, ticks
+from flyingbelt.twin.targets import belt_targets, followed_truth, ticks
 from flyingbelt.vision.geometry import FisheyeCamera
 from flyingbelt.vision.pipeline import FrameRecord
 
@@ -44,16 +45,21 @@ class TwinConfig:
         if self.board not in BOARDS:
             raise ValueError(f"unknown board {self.board!r}: choose from {', '.join(BOARDS)}")
         object.__setattr__(self, "strategies", check_names(self.strategies))
+        self.room.check(default_plans())
 
 
 @dataclass
 class StrategyRun:
-    name: str
+    name: str  # the strategy (and "@ belt" when the room has several)
+    belt: Belt
     stage_rad: np.ndarray  # α at each tick's end
     sim: SimResult
     metrics: TwinMetrics
     sim_wall_s: float
     firmware: str  # what ran the board
+    targets_rad: np.ndarray  # sent to this belt at each tick (wrapped)
+    bearing_rad: np.ndarray  # the ground truth's visitor nearest this belt (NaN: nobody)
+    followed: np.ndarray  # their id (−1: nobody)
 
 
 @dataclass
@@ -62,12 +68,27 @@ class TwinResult:
     crowd: CrowdTracks
     records: list[FrameRecord]
     t: np.ndarray  # the ticks [s]
-    targets_rad: np.ndarray  # sent at each tick (wrapped)
-    bearing_rad: np.ndarray  # the ground truth's followed visitor (NaN: nobody)
-    followed: np.ndarray  # their id (−1: nobody)
+    belts: list[Belt]
     vision_error_m: np.ndarray  # every track in every frame vs the nearest true visitor
     runs: dict[str, StrategyRun]
     camera: FisheyeCamera  # with the room as its region
+
+    @property
+    def first(self) -> list[StrategyRun]:
+        """The runs of the first belt (the one under the camera, by default the only one)."""
+        return [r for r in self.runs.values() if r.belt == self.belts[0]]
+
+    @property
+    def targets_rad(self) -> np.ndarray:
+        return self.first[0].targets_rad
+
+    @property
+    def bearing_rad(self) -> np.ndarray:
+        return self.first[0].bearing_rad
+
+    @property
+    def followed(self) -> np.ndarray:
+        return self.first[0].followed
 
     @property
     def realtime_ratio(self) -> float:
@@ -90,20 +111,34 @@ def perceive(cfg: TwinConfig, progress: bool = True):
     return crowd, records, t, bearing, who, camera
 
 
+def belts_of(cfg: TwinConfig) -> list[Belt]:
+    """The room's belts, b1, b2, ..., their home along the camera's."""
+    return [Belt(f"b{k + 1}", x, y, cfg.camera.home_rad)
+            for k, (x, y) in enumerate(cfg.room.belts)]
+
+
 def run_twin(cfg: TwinConfig = TwinConfig(), params: BeltParams | None = None,
              progress: bool = True) -> TwinResult:
     params = params or load_belt()
-    crowd, records, t, bearing, who, camera = perceive(cfg, progress)
-    targets = held_targets(records, t, cfg.vision_delay_s)
+    crowd, records, t, _, _, camera = perceive(cfg, progress)
+    belts = belts_of(cfg)
+    targets = belt_targets(records, camera, belts, t, cfg.vision_delay_s)
     modes = linearize(params).modal_set()
     runs = {}
-    for name in tqdm(cfg.strategies, desc="strategies", disable=not progress):
-        strategy = build(name, modes)
-        motor, what = run_board(strategy, targets, cfg.board)
+    jobs = [(name, b) for name in cfg.strategies for b in belts]
+    built = {}
+    for name, belt in tqdm(jobs, desc="belts x strategies", disable=not progress):
+        if name not in built:
+            built[name] = build(name, modes)
+        strategy = built[name]
+        bearing, who, _ = followed_truth(crowd, t, camera, (belt.x_m, belt.y_m))
+        motor, what = run_board(strategy, targets[belt.id], cfg.board)
         alpha = stage_angle(motor)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # a slack cable is reported by the metrics
             res, wall = simulate_belt(params, alpha)
-        runs[name] = StrategyRun(name, alpha, res, measure(name, res, bearing, who), wall, what)
-    return TwinResult(cfg, crowd, records, t, targets, bearing, who,
-                      track_errors(records, crowd, camera), runs, camera)
+        label = name if len(belts) == 1 else f"{name} @ {belt.id}"
+        runs[label] = StrategyRun(label, belt, alpha, res, measure(label, res, bearing, who),
+                                  wall, what, targets[belt.id], bearing, who)
+    return TwinResult(cfg, crowd, records, t, belts, track_errors(records, crowd, camera),
+                      runs, camera)

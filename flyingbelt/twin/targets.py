@@ -58,3 +58,31 @@ def followed_truth(tracks: CrowdTracks, t: np.ndarray, camera: FisheyeCamera,
             dist[k], who[k] = best[0], best[1]
             bearing[k] = math.atan2(math.sin(best[2]), math.cos(best[2]))
     return bearing, who, dist
+
+
+class _Floor:
+    """The belts as ``fleet.coordinator.BeltPolicies`` wants an installation."""
+
+    def __init__(self, belts) -> None:
+        self.belts = list(belts)
+
+
+def belt_targets(records: list[FrameRecord], camera: FisheyeCamera, belts, t: np.ndarray,
+                 delay_s: float = 0.1) -> dict[str, np.ndarray]:
+    """Every belt's target at each tick [rad, wrapped], chosen as the coordinator does
+    (``fleet.coordinator.BeltPolicies``: each belt faces its own nearest visitor) from the
+    vision's tracks on the floor; ``belts`` are ``fleet.installation.Belt``."""
+    from flyingbelt.fleet.coordinator import BeltPolicies
+    from flyingbelt.fleet.fusion import Visitor
+
+    policies = BeltPolicies(_Floor(belts))
+    decided: dict[str, list[FrameRecord]] = {b.id: [] for b in belts}
+    for r in records:
+        seen = []
+        for tid, angle, dist, _, _ in r.visitors:
+            a = angle + camera.home_rad
+            seen.append(Visitor(tid, dist * math.cos(a), dist * math.sin(a), r.t))
+        for bid, target in policies.update(r.t, seen).items():
+            decided[bid].append(FrameRecord(r.t, [], policies.policies[bid].chosen, None,
+                                            target))
+    return {b.id: held_targets(decided[b.id], t, delay_s, b.idle_rad) for b in belts}

@@ -18,9 +18,10 @@ SCALE = 2  # frames are drawn at twice the camera's resolution
 COLORS = ((0, 0, 255), (255, 128, 0), (0, 200, 0), (0, 220, 255), (255, 0, 255))
 
 
-def _arrow(img, camera, angle_rad: float, length: int, color, width: int) -> None:
+def _arrow(img, camera, belt, angle_rad: float, length: int, color, width: int) -> None:
     a = angle_rad + camera.home_rad
-    c = (int(SCALE * camera.cx), int(SCALE * camera.cy))
+    u, v = camera.world_to_pixel(belt.x_m, belt.y_m)
+    c = (int(SCALE * u), int(SCALE * v))
     end = (int(c[0] + length * math.cos(a)), int(c[1] - length * math.sin(a)))
     cv2.arrowedLine(img, c, end, color, width, tipLength=0.2)
 
@@ -31,21 +32,27 @@ def draw(frame: np.ndarray, t: float, result) -> np.ndarray:
     if cam.roi_px:  # the room's walls
         walls = (SCALE * np.array(cam.roi_px)).astype(np.int32).reshape(-1, 1, 2)
         cv2.polylines(img, [walls], True, (255, 200, 0), 1)
-    ring = [cam.world_to_pixel(BELT_KEEP_OUT_M * math.cos(a), BELT_KEEP_OUT_M * math.sin(a))
-            for a in np.linspace(0, 2 * math.pi, 24)]
-    cv2.polylines(img, [(SCALE * np.array(ring)).astype(np.int32).reshape(-1, 1, 2)], True,
-                  (200, 200, 200), 1)  # the belt
+    for b in result.belts:
+        ring = [cam.world_to_pixel(b.x_m + BELT_KEEP_OUT_M * math.cos(a),
+                                   b.y_m + BELT_KEEP_OUT_M * math.sin(a))
+                for a in np.linspace(0, 2 * math.pi, 24)]
+        cv2.polylines(img, [(SCALE * np.array(ring)).astype(np.int32).reshape(-1, 1, 2)], True,
+                      (200, 200, 200), 1)  # the belt
     k = min(round(t / TICK_S), result.t.size - 1)
     who = result.followed[k]
     for pid, x, y in result.crowd.present(t):
         u, v = cam.world_to_pixel(x, y)
         cv2.circle(img, (int(SCALE * u), int(SCALE * v)), 14 if pid == who else 8,
                    (255, 255, 255), 2 if pid == who else 1)
-    _arrow(img, cam, float(result.targets_rad[k]), 90, (160, 160, 160), 1)
-    for j, (name, run) in enumerate(result.runs.items()):
-        color = COLORS[j % len(COLORS)]
-        _arrow(img, cam, float(run.sim.epsilon2[min(k, run.sim.t.size - 1)]), 70, color, 2)
-        cv2.putText(img, name, (8, 18 + 16 * j), cv2.FONT_HERSHEY_SIMPLEX, 0.45, color, 1)
+    names = list(dict.fromkeys(r.name.split(" @ ")[0] for r in result.runs.values()))
+    for run in result.runs.values():
+        _arrow(img, cam, run.belt, float(run.targets_rad[k]), 90, (160, 160, 160), 1)
+        color = COLORS[names.index(run.name.split(" @ ")[0]) % len(COLORS)]
+        _arrow(img, cam, run.belt, float(run.sim.epsilon2[min(k, run.sim.t.size - 1)]), 70,
+               color, 2)
+    for j, name in enumerate(names):
+        cv2.putText(img, name, (8, 18 + 16 * j), cv2.FONT_HERSHEY_SIMPLEX, 0.45,
+                    COLORS[j % len(COLORS)], 1)
     cv2.putText(img, f"t = {t:4.1f} s", (8, img.shape[0] - 10), cv2.FONT_HERSHEY_SIMPLEX,
                 0.5, (255, 255, 255), 1)
     return img
