@@ -3,7 +3,8 @@ visitor on the same ticks.
 
 The firmware ticks every 10 ms (t_k = k·10 ms). A camera frame taken at t is decided
 ``delay_s`` later (the frame's transfer and processing); its target is held until the next
-decision. Before the first decision the belt holds its idle angle.
+decision. Before the first decision the belt holds its idle angle. With several belts each
+faces its own nearest visitor, chosen as the fleet's coordinator does (``belt_targets``).
 """
 
 from __future__ import annotations
