@@ -73,3 +73,18 @@ def test_held_targets_start_idle_and_follow_each_decision_after_the_delay():
     got = held_targets(recs, t, delay_s=0.05)
     want = np.select([t >= 0.35, t >= 0.15], [-1.0, 0.5], 0.0)
     assert np.array_equal(got, want)
+
+
+def test_the_table_marks_a_lag_at_the_end_of_the_search_and_the_csv_keeps_numbers():
+    from types import SimpleNamespace
+
+    from flyingbelt.twin import table
+    from flyingbelt.twin.metrics import MAX_LAG_S, TwinMetrics
+
+    runs = {n: SimpleNamespace(metrics=TwinMetrics(n, *([1.5] * 8), lag, 2.0, 0.0),
+                               firmware="BoardModel")
+            for n, lag in (("h2", MAX_LAG_S), ("none", 1.25))}
+    md = table.markdown(runs).splitlines()
+    assert md[2].split(" | ")[10] == f"≥ {MAX_LAG_S:g}" and md[3].split(" | ")[10] == "1.25"
+    rows = [line.split(",") for line in table.csv(runs).splitlines()]
+    assert [float(r[10]) for r in rows[1:]] == [MAX_LAG_S, 1.25]

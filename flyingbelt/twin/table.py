@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import astuple, fields
 
-from flyingbelt.twin.metrics import TwinMetrics
+from flyingbelt.twin.metrics import MAX_LAG_S, TwinMetrics
 
 HEAD = ("strategy", "firmware", "facing rms [°]", "facing p95 [°]", "α − ε2 rms [°]",
         "α − ε2 peak [°]", "twist rms [°]", "twist peak [°]", "nutation rms [°]",
@@ -24,8 +24,14 @@ def rows(runs) -> list[tuple]:
 
 
 def markdown(runs) -> str:
+    """One row per strategy (and belt); a lag at the end of the searched range as "≥ 5"."""
+    lag = HEAD.index("lag [s]")
     lines = ["| " + " | ".join(HEAD) + " |", "|" + "---|" * len(HEAD)]
-    lines += ["| " + " | ".join(_cell(v) for v in row) + " |" for row in rows(runs)]
+    for row in rows(runs):
+        cells = [_cell(v) for v in row]
+        if row[lag] >= MAX_LAG_S:
+            cells[lag] = f"≥ {MAX_LAG_S:g}"
+        lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 
