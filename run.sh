@@ -6,10 +6,11 @@ cd "$(dirname "$0")"
 PY=${PYTHON:-python3.11}
 command -v "$PY" >/dev/null || PY=python3
 stamp=.venv/.installed
-if [ ! -f "$stamp" ] || [ environment.txt -nt "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
+if [ ! -f "$stamp" ] || [ environment.txt -nt "$stamp" ] || [ environment-nodeps.txt -nt "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
   echo "setting up .venv from environment.txt (first run only) ..." >&2
   [ -x .venv/bin/python ] || "$PY" -m venv .venv
   .venv/bin/python -m pip install -q --disable-pip-version-check -r environment.txt
+  .venv/bin/python -m pip install -q --disable-pip-version-check --no-deps -r environment-nodeps.txt
   .venv/bin/python -m pip install -q --disable-pip-version-check --no-deps --no-build-isolation -e .
   touch "$stamp"
 fi
