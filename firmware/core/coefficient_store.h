@@ -1,12 +1,15 @@
 // Persistent shaper coefficients: an upload is staged in RAM and becomes active only whole.
+// A set is a strategy of K ≤ kMaxClasses shaper classes (router.h): their taps one after the
+// other (Σ n_k ≤ kMaxTaps) and the K − 1 edges between them [whole steps]; K = 1 is one shaper.
 //
-//   UB n crc ts ──► staging (RAM) ◄── UC chunks, in order
-//                      │ UE: all n taps, CRC-32 matches, taps ≥ 0, Σh = 1 ± 1e-3
-//                      ▼
+//   UB n crc ts            ──► staging (RAM) ◄── UC chunks, in order (all classes' taps)
+//   US K crc ts n_1..n_K e_1..e_K−1   │ UE: all taps, CRC-32 matches, each class's taps ≥ 0
+//                                     ▼     and Σh_k = 1 ± 1e-3
 //               flash.write(blob) ──ok──► active set        (a failed write: the old set stays)
 //
-//   blob = "FBS2", gen, n, ts_us, crc(taps), taps[n] (float32 LE), crc32(everything before)
-//          (a blob "FBS1", n, ts_us, crc, taps, crc32 of the previous firmware still loads)
+//   K = 1: "FBS2", gen, n, ts_us, crc(taps), taps[n] (float32 LE), crc32(everything before)
+//   K > 1: "FBS3", gen, K, ts_us, crc(taps), n[K], edges[K−1], taps[Σn], crc32(...)
+//          (a blob "FBS1", n, ts_us, crc, taps, crc32 of firmware 0.1 still loads, as K = 1)
 //
 // An upload cut anywhere, a corrupt chunk, a wrong CRC or a restart before UE leaves the active
 // set (and flash) untouched. At boot, load() says where the active set came from:
@@ -32,6 +35,7 @@
 #include "board.h"
 #include "constants.h"
 #include "errors.h"
+#include "router.h"
 
 namespace fb {
 
@@ -40,14 +44,22 @@ const char* source_name(StoreSource s);  // "default", "flash", "corrupt"
 
 class CoefficientStore {
  public:
-  Outcome begin(uint32_t n, uint32_t crc, uint32_t ts_us);
+  Outcome begin(uint32_t n, uint32_t crc, uint32_t ts_us);  // one shaper (K = 1)
+  // K classes of n[0..K−1] taps, K − 1 edges [steps]: checked here, the taps at commit
+  Outcome begin_strategy(uint32_t k, const uint32_t* n, const uint32_t* edges, uint32_t crc,
+                         uint32_t ts_us);
   Outcome chunk(uint32_t index, const float* taps, size_t k);
   Outcome commit(Flash* flash);  // verify count, CRC and taps, write flash, then activate
   void abort() { staging_ = false; }
   StoreSource load(Flash* flash);  // the active set from flash if valid, else the default
   void load_default();
   const float* taps() const { return active_; }
-  uint32_t size() const { return n_; }
+  uint32_t size() const { return n_; }  // Σ n_k: every class's taps
+  uint32_t classes() const { return k_; }
+  const uint32_t* class_sizes() const { return cn_; }
+  const uint32_t* edges() const { return edges_; }  // [steps], classes() − 1 of them
+  uint32_t class_crc(uint32_t k) const { return k < k_ ? ccrc_[k] : 0; }  // of its taps
+  uint32_t staged_size() const { return sn_; }  // taps the upload in progress announced
   uint32_t crc() const { return crc_; }
   uint32_t ts_us() const { return ts_us_; }
   StoreSource source() const { return source_; }
@@ -59,7 +71,11 @@ class CoefficientStore {
   float active_[kMaxTaps] = {1.0f};
   float stage_[kMaxTaps] = {0.0f};
   uint32_t n_ = 1, crc_ = 0, ts_us_ = kTickMicros;
+  uint32_t k_ = 1, cn_[kMaxClasses] = {1}, edges_[kMaxClasses - 1] = {};
+  uint32_t ccrc_[kMaxClasses] = {};  // each class's CRC-32, computed once per set
+  void class_crcs();
   uint32_t sn_ = 0, scrc_ = 0, sts_ = 0, received_ = 0;
+  uint32_t sk_ = 1, scn_[kMaxClasses] = {}, sedges_[kMaxClasses - 1] = {};
   bool staging_ = false, damaged_ = false;
   StoreSource source_ = StoreSource::kDefault;
   uint32_t gen_ = 0;  // the active set's generation (0: none stored)

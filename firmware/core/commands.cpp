@@ -22,6 +22,7 @@ const Controller::Command Controller::kCommands[] = {
     {"HOME", true, &Controller::cmd_home},     {"IDLE", true, &Controller::cmd_idle},
     {"LIMITS", true, &Controller::cmd_limits}, {"UB", true, &Controller::cmd_ub},
     {"UC", true, &Controller::cmd_uc},         {"UE", true, &Controller::cmd_ue},
+    {"US", true, &Controller::cmd_us},
 };
 
 void Controller::refused(Err e, const char* cmd, const char* why, char* out, size_t cap) {
@@ -73,18 +74,21 @@ Outcome Controller::cmd_hello(Fields& f, char* out, size_t cap) {
   // a new session: a staged upload is void, and the next T starts the frame count afresh
   store_.abort();
   have_seq_ = false;
-  reply_ok(out, cap, "HELLO %d flyingbelt %s maxtaps=%lu line=%lu chunk=%lu tick_us=%lu",
+  reply_ok(out, cap, "HELLO %d flyingbelt %s maxtaps=%lu line=%lu chunk=%lu tick_us=%lu classes=%lu",
            kProtocolVersion, kFirmwareVersion, (unsigned long)kMaxTaps, (unsigned long)kMaxLine,
-           (unsigned long)kMaxChunkTaps, (unsigned long)kTickMicros);
+           (unsigned long)kMaxChunkTaps, (unsigned long)kTickMicros,
+           (unsigned long)kMaxClasses);
   return kDone;
 }
 
 Outcome Controller::cmd_status(Fields&, char* out, size_t cap) {
   static const char* names[] = {"HOMING", "RUN", "IDLE", "STOPPED"};
+  char strategy[160];  // classes= edges= class_taps= class_crc= (strategy_commands.cpp)
+  format_strategy(store_, strategy, sizeof strategy);
   reply_ok(out, cap,
            "STATUS fw=%s proto=%d state=%s pos=%ld target=%ld taps=%lu crc=%08lx ts_us=%lu "
            "seq=%lu frames=%lu gaps=%lu errors=%lu idle_deg=%.3f idle_s=%.3f upload=%lu "
-           "limited=%lu store=%s dropped=%lu turns=%ld",
+           "limited=%lu store=%s dropped=%lu turns=%ld %s",
            kFirmwareVersion, kProtocolVersion, names[int(state_)], long(stepper_->position()),
            long(lround(last_limited_)), (unsigned long)store_.size(),
            (unsigned long)store_.crc(), (unsigned long)store_.ts_us(), (unsigned long)last_seq_,
@@ -92,7 +96,7 @@ Outcome Controller::cmd_status(Fields&, char* out, size_t cap) {
            double(idle_deg_), double(idle_delay_s_),
            (unsigned long)(store_.staging() ? store_.received() : 0),
            (unsigned long)follower_.limited, source_name(store_.source()),
-           (unsigned long)dropped_, long(turns_));
+           (unsigned long)dropped_, long(turns_), strategy);
   return kDone;
 }
 
@@ -183,7 +187,7 @@ Outcome Controller::cmd_home(Fields& f, char* out, size_t cap) {
 
 Outcome Controller::cmd_stop(Fields&, char* out, size_t cap) {
   last_limited_ = stepper_->position();  // hold where the stage is now (tick() brakes)
-  fir_.reset(float(last_limited_));
+  router_.reset(float(last_limited_));
   state_ = State::kStopped;
   reply_ok(out, cap, "STOP");
   return kDone;

@@ -19,7 +19,8 @@ void Controller::boot() {
 }
 
 void Controller::activate_shaper() {
-  fir_.set_taps(store_.taps(), store_.size(), float(last_limited_));
+  router_.set(store_.taps(), store_.class_sizes(), store_.classes(), store_.edges(),
+              float(last_limited_));
 }
 
 size_t Controller::feed(char c, char* out, size_t cap) {
@@ -63,7 +64,7 @@ void Controller::tick_homing(float dt, float accel) {
     homed_ = true;
     turns_ = 0;  // a new zero: the count of turns starts again
     last_limited_ = limiter_.apply(idle_deg_, 0.0, 0.0, units_);
-    fir_.reset(0.0f);
+    router_.reset(0.0f);
     last_shaped_ = 0.0f;
     state_ = State::kIdle;
   } else if (travel > 1.1 * units_.steps_per_rev()) {
@@ -81,7 +82,7 @@ void Controller::tick_motion(float dt, float accel) {
     }
   }
   if (state_ == State::kRun || state_ == State::kIdle) {
-    last_shaped_ = fir_.step(float(last_limited_));  // y_k = Σ h_i·x_{k−i} [steps]
+    last_shaped_ = router_.step(float(last_limited_));  // y = Σ_k h_k * u_k [steps]
     stepper_->run_speed(follower_.next(lroundf(last_shaped_), stepper_->position(),
                                        lround(last_limited_), dt,
                                        to_steps(max_speed_deg_s_), accel));
@@ -92,6 +93,7 @@ void Controller::tick_motion(float dt, float accel) {
 }
 
 void Controller::rebase() {
+  router_.level(float(units_.rev_steps()));  // every class within a turn (router.h)
   if (!limiter_.unlimited()) return;
   const int32_t rev = units_.rev_steps();
   const int32_t p = stepper_->position();
@@ -101,7 +103,7 @@ void Controller::rebase() {
   stepper_->set_position(p - d);        // p ← p − k·rev
   stepper_->run_speed(follower_.v);     // set_position stopped it: the same speed again
   last_limited_ -= double(d);           // s ← s − k·rev
-  fir_.shift(float(d));                 // x_{k−i} ← x_{k−i} − k·rev (float32)
+  router_.shift(float(d));              // x_{k−i} ← x_{k−i} − k·rev (float32, class 0)
   last_shaped_ = last_shaped_ - float(d);
   homing_start_ -= d;
   turns_ += k;                          // the absolute position is p + turns·rev

@@ -37,6 +37,7 @@
 #include "constants.h"
 #include "errors.h"
 #include "fir.h"
+#include "router.h"
 #include "follower.h"
 #include "limiter.h"
 #include "line_reader.h"
@@ -49,6 +50,9 @@ namespace fb {
 inline void count(uint32_t& c, uint64_t by = 1) {
   c = by >= uint64_t(UINT32_MAX - c) ? UINT32_MAX : uint32_t(c + by);
 }
+
+// STATUS's strategy fields: "classes=K edges=e1,… class_taps=n1,… class_crc=c1,…"
+void format_strategy(const CoefficientStore& store, char* out, size_t cap);
 
 enum class State : int { kHoming = 0, kRun = 1, kIdle = 2, kStopped = 3 };
 
@@ -70,6 +74,7 @@ class Controller {
   const CoefficientStore& store() const { return store_; }
   int32_t target_steps() const { return int32_t(last_limited_); }  // within ±2 rev
   float shaped_steps() const { return last_shaped_; }  // the FIR's latest output [steps]
+  const Router& router() const { return router_; }
   int32_t turns() const { return turns_; }  // whole turns re-based away
   double unwrapped(double steps) const { return steps + double(turns_) * units_.steps_per_rev(); }
   const Units& units() const { return units_; }
@@ -89,6 +94,7 @@ class Controller {
   Outcome cmd_ub(Fields& f, char* out, size_t cap);
   Outcome cmd_uc(Fields& f, char* out, size_t cap);
   Outcome cmd_ue(Fields& f, char* out, size_t cap);
+  Outcome cmd_us(Fields& f, char* out, size_t cap);  // a strategy upload (router.h)
   Outcome cmd_home(Fields& f, char* out, size_t cap);
   Outcome cmd_stop(Fields& f, char* out, size_t cap);
   Outcome cmd_idle(Fields& f, char* out, size_t cap);
@@ -103,7 +109,7 @@ class Controller {
   Stepper* stepper_;
   Flash* flash_;
   CoefficientStore store_;
-  Fir fir_;
+  Router router_;  // the shaper classes (K = 1: the single FIR)
   Units units_;
   Limiter limiter_;
   Follower follower_;

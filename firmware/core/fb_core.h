@@ -10,6 +10,7 @@
 //   constants.h  sizes, versions, the tick     crc.h           CRC-32, line XOR
 //   units.h      degrees ↔ steps               errors.h        codes and reasons
 //   limiter.h    the shortest way round        fir.h           the float32 shaper
+//   router.h     K shaper classes, increments routed by size (the controller runs it)
 //   follower.h   one speed per tick            board.h         Stepper and Flash interfaces
 //   coefficient_store.h  staging, commit, load (flash / default / corrupt)
 //   line_reader.h        bytes → lines         protocol.h      fields, numbers, replies
@@ -30,4 +31,5 @@
 #include "limiter.h"
 #include "line_reader.h"
 #include "protocol.h"
+#include "router.h"
 #include "units.h"

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "core_test.h"
-#include "default_shaper.h"
+#include "default_strategy.h"
 
 static void test_crc() {
   const char* s = "123456789";
@@ -84,7 +84,7 @@ static void test_store_faults() {
   TestFlash flash;
   Board b(&flash);
   const uint32_t crc0 = b.ctl->store().crc();  // the built-in default
-  CHECK(crc0 == DEFAULT_SHAPER_CRC32);
+  CHECK(crc0 == DEFAULT_STRATEGY_CRC32);
   std::vector<float> taps(40, 1.0f / 40);
   CHECK(upload(b, taps));
   const uint32_t crc1 = b.ctl->store().crc();

@@ -103,7 +103,7 @@ static void test_hello_session() {
   const Reply h = b.send("HELLO 1", false);
   char want[160];
   snprintf(want, sizeof want,
-           "OK HELLO 1 flyingbelt %s maxtaps=4096 line=200 chunk=16 tick_us=10000",
+           "OK HELLO 1 flyingbelt %s maxtaps=4096 line=200 chunk=16 tick_us=10000 classes=3",
            fb::kFirmwareVersion);
   CHECK(is_ok(h, "HELLO") && h.raw == with_checksum(want));
   // staging voided
@@ -195,9 +195,10 @@ static void test_status_fields_and_dropped() {
   const Reply s = b.status();
   CHECK(is_ok(s, "STATUS") && s.fields.size() >= 3);
   const size_t n = s.fields.size();
-  CHECK(n >= 4 && s.fields[n - 4].rfind("limited=", 0) == 0);
-  CHECK(s.fields[n - 3] == "store=default" && s.fields[n - 2] == "dropped=0" &&
-        s.fields[n - 1] == "turns=0");
+  const size_t m = n - 4;  // then the strategy's four fields (router_tests.cpp)
+  CHECK(n >= 8 && s.fields[m - 4].rfind("limited=", 0) == 0);
+  CHECK(s.fields[m - 3] == "store=default" && s.fields[m - 2] == "dropped=0" &&
+        s.fields[m - 1] == "turns=0" && s.fields[m].rfind("classes=", 0) == 0);
   b.ctl->note_dropped(100);
   b.ctl->note_dropped(23);
   CHECK(b.status().field("dropped") == "123");

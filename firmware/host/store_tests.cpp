@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "core_test.h"
-#include "default_shaper.h"
+#include "default_strategy.h"
 
 struct Boot {
   std::string store, errors;
@@ -26,8 +26,8 @@ static Boot boot(TestFlash& flash) {
 }
 
 static bool is_corrupt(const Boot& r) {
-  return r.store == "corrupt" && r.errors == "1" && r.crc == DEFAULT_SHAPER_CRC32 &&
-         r.taps == DEFAULT_SHAPER_TAPS;
+  return r.store == "corrupt" && r.errors == "1" && r.crc == DEFAULT_STRATEGY_CRC32 &&
+         r.taps == DEFAULT_STRATEGY_TAPS;
 }
 
 static std::vector<float> ramp_taps(size_t n) {  // a valid, asymmetric set: Σh = 1
@@ -41,7 +41,7 @@ static std::vector<float> ramp_taps(size_t n) {  // a valid, asymmetric set: Σh
 static void test_nothing_stored_and_valid() {
   TestFlash flash;
   const Boot empty = boot(flash);
-  CHECK(empty.store == "default" && empty.errors == "0" && empty.crc == DEFAULT_SHAPER_CRC32);
+  CHECK(empty.store == "default" && empty.errors == "0" && empty.crc == DEFAULT_STRATEGY_CRC32);
   const auto taps = ramp_taps(40);
   {
     Board b(&flash);

@@ -107,10 +107,11 @@ static void test_random_targets_do_not_wind_up() {
   double worst_gap = 0.0;
   for (int k = 0; k < 20000; ++k) {
     const double deg = -180.0 + 360.0 * double(rand()) / RAND_MAX;
-    const double p = b.stepper.position();
+    const double p = b.ctl->unwrapped(b.stepper.position());
     s.frame(deg);
-    // the limiter never chose a step target more than a turn from where the stage was
-    worst_gap = fmax(worst_gap, fabs(double(b.ctl->target_steps()) - p));
+    // the limiter never chose a step target more than a turn from where the stage was (both
+    // unwrapped: the tick after the frame may have re-based a turn away)
+    worst_gap = fmax(worst_gap, fabs(b.ctl->unwrapped(b.ctl->target_steps()) - p));
   }
   const double net = s.abs_pos() / kRev;
   printf("random targets: net %.3f turns, worst |target - stage| %.0f steps\n", net, worst_gap);

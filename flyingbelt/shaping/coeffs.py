@@ -60,6 +60,14 @@ def crc32_of_taps(taps: np.ndarray) -> int:
 
 
 def to_xml(shaper: Shaper) -> str:
+    root = shaper_element(shaper)
+    ET.indent(root)
+    return ET.tostring(root, encoding="unicode", xml_declaration=True) + "\n"
+
+
+def shaper_element(shaper: Shaper) -> ET.Element:
+    """The ``<flyingbelt-shaper>`` element of one shaper (a file's root, or a strategy's
+    class)."""
     root = ET.Element("flyingbelt-shaper", version=str(SCHEMA_VERSION))
     ET.SubElement(root, "sampling", ts_s=repr(float(shaper.ts_s)))
     d = {"kind": shaper.kind}
@@ -75,8 +83,7 @@ def to_xml(shaper: Shaper) -> str:
     t32 = taps_float32(shaper.taps)
     taps = ET.SubElement(root, "taps", n=str(t32.size), crc32=f"{crc32_of_taps(t32):08x}")
     taps.text = " ".join(f"{v:.9g}" for v in t32)
-    ET.indent(root)
-    return ET.tostring(root, encoding="unicode", xml_declaration=True) + "\n"
+    return root
 
 
 def save_xml(shaper: Shaper, path: str | Path) -> Path:
@@ -133,8 +140,8 @@ def _modes(modes_el, path) -> ModalSet:
         raise CoefficientFileError(f"{path}: {e}") from None
 
 
-def from_xml(text: str, path: str = "<xml>", max_taps: int = FIRMWARE_MAX_TAPS) -> Shaper:
-    """Parse and validate; every problem raises ``CoefficientFileError`` naming it."""
+def parse_xml(text: str, path: str = "<xml>", max_taps: int = FIRMWARE_MAX_TAPS):
+    """The root element of a coefficient file, parsed safely (size bound, no entities)."""
     if len(text) > max_file_bytes(max_taps):
         raise CoefficientFileError(
             f"{path}: {len(text)} characters is more than a coefficient file of at most "
@@ -145,6 +152,16 @@ def from_xml(text: str, path: str = "<xml>", max_taps: int = FIRMWARE_MAX_TAPS) 
         raise CoefficientFileError(f"{path}: refused: {type(e).__name__}: {e}") from None
     except (SafeET.ParseError, ValueError) as e:
         raise CoefficientFileError(f"{path}: not well-formed XML ({e})") from None
+    return root
+
+
+def from_xml(text: str, path: str = "<xml>", max_taps: int = FIRMWARE_MAX_TAPS) -> Shaper:
+    """Parse and validate; every problem raises ``CoefficientFileError`` naming it."""
+    return shaper_from_element(parse_xml(text, path, max_taps), path, max_taps)
+
+
+def shaper_from_element(root, path: str = "<xml>", max_taps: int = FIRMWARE_MAX_TAPS) -> Shaper:
+    """One ``<flyingbelt-shaper>`` element, validated (see ``from_xml``)."""
     if root.tag != "flyingbelt-shaper":
         raise CoefficientFileError(f"{path}: root element is <{root.tag}>, "
                                    "expected <flyingbelt-shaper>")
@@ -197,6 +214,11 @@ def from_xml(text: str, path: str = "<xml>", max_taps: int = FIRMWARE_MAX_TAPS) 
 
 def load_xml(path: str | Path, max_taps: int = FIRMWARE_MAX_TAPS) -> Shaper:
     path = Path(path)
+    return from_xml(read_text_bounded(path, max_taps), str(path), max_taps)
+
+
+def read_text_bounded(path: Path, max_taps: int = FIRMWARE_MAX_TAPS) -> str:
+    """A coefficient file's text; one too large for ``max_taps`` taps is refused unread."""
     try:
         size = path.stat().st_size
         if size > max_file_bytes(max_taps):
@@ -207,7 +229,7 @@ def load_xml(path: str | Path, max_taps: int = FIRMWARE_MAX_TAPS) -> Shaper:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as e:
         raise CoefficientFileError(f"cannot read coefficient file {path}: {e}") from None
-    return from_xml(text, str(path), max_taps)
+    return text
 
 
 def to_c_header(shaper: Shaper, name: str = "DEFAULT_SHAPER") -> str:

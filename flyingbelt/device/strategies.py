@@ -1,0 +1,72 @@
+"""The strategies a board can be given, by name, and the firmware's built-in default.
+
+    h2                 one H2 shaper for every move (the firmware's single FIR)
+    h2_turns           one turn-robust shaper (moves up to 180° leave almost no swing)
+    move_aware         H2 up to 60°, a class shaper with a turn node above (``moves``)
+    move_aware_direct  H2 up to 60°, the direct 580-tap class above: the built-in default
+
+``python -m flyingbelt.device.strategies [NAME]`` designs NAME (default: the built-in one)
+for the paper's belt and writes ``data/default_strategy.xml`` and, from it, the firmware's
+``firmware/core/default_strategy.h`` (``flyingbelt header --strategy FILE`` does the second
+step for any strategy file).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+from flyingbelt.io import atomic_write_text
+from flyingbelt.modes import ModalSet
+from flyingbelt.moves.strategy import MoveStrategy, move_aware, move_aware_direct, single
+from flyingbelt.params import REPO_ROOT
+from flyingbelt.shaping import design, paper_modes
+from flyingbelt.shaping.turns import design_for_turns
+
+DEFAULT_STRATEGY = "move_aware_direct"
+DEFAULT_FILE = REPO_ROOT / "data" / "default_strategy.xml"
+DEFAULT_HEADER = REPO_ROOT / "firmware" / "core" / "default_strategy.h"
+
+Builder = Callable[[ModalSet, float, float], MoveStrategy]
+STRATEGIES: dict[str, Builder] = {
+    "h2": lambda m, ts, sf: single(design(m, ts, sf), "h2"),
+    "h2_turns": lambda m, ts, sf: single(design_for_turns(m, ts, sf, math.pi, 0.02),
+                                         "h2_turns"),
+    "move_aware": lambda m, ts, sf: move_aware(m, ts, sf),
+    "move_aware_direct": lambda m, ts, sf: move_aware_direct(m, ts, sf),
+}
+
+
+def build_strategy(name: str, modes: ModalSet, ts_s: float = 0.01,
+                   s_f: float = 0.15) -> MoveStrategy:
+    if name not in STRATEGIES:
+        raise ValueError(f"unknown strategy {name!r}; choose one of {', '.join(STRATEGIES)}")
+    return STRATEGIES[name](modes, ts_s, s_f)
+
+
+def default_strategy() -> MoveStrategy:
+    """The strategy the firmware runs when nothing is stored (read from its committed file)."""
+    from flyingbelt.device.strategy_files import load_coefficients
+
+    return load_coefficients(DEFAULT_FILE)
+
+
+def write_default(name: str = DEFAULT_STRATEGY, xml: Path = DEFAULT_FILE,
+                  header: Path = DEFAULT_HEADER) -> MoveStrategy:
+    from flyingbelt.device.strategy_files import (
+        load_coefficients,
+        save_strategy,
+        strategy_c_header,
+    )
+
+    save_strategy(build_strategy(name, paper_modes()), xml)
+    strategy = load_coefficients(xml)  # the header is made from what the file holds
+    atomic_write_text(header, strategy_c_header(strategy))
+    return strategy
+
+
+if __name__ == "__main__":
+    s = write_default(*(sys.argv[1:2] or [DEFAULT_STRATEGY]))
+    print(f"{s.name}: {[sh.n for sh in s.shapers]} taps -> {DEFAULT_FILE}, {DEFAULT_HEADER}")
