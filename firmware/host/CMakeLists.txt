@@ -56,7 +56,7 @@ target_link_libraries(fb_virtual_board_tests fbcore)
 enable_testing()
 add_test(NAME core COMMAND fb_core_tests ${CMAKE_CURRENT_SOURCE_DIR}/../../data/vectors)
 # the core's tests by concept: the link (framing, sessions), the store, months of turning
-foreach(t link store turns)
+foreach(t link store turns router)
   add_executable(fb_${t}_tests ${t}_tests.cpp)
   target_link_libraries(fb_${t}_tests fbcore)
   add_test(NAME ${t} COMMAND fb_${t}_tests)
