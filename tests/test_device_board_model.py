@@ -9,6 +9,7 @@ import pytest
 
 from flyingbelt.device import BeltClient
 from flyingbelt.device.board_model import BoardModel
+from flyingbelt.device.strategies import default_strategy
 from flyingbelt.device.virtual import VirtualBoard
 from flyingbelt.planning import STEPS_PER_REV, limit_steps, rebase_turns
 from flyingbelt.shaping import default_shaper
@@ -88,7 +89,7 @@ def test_the_model_agrees_with_the_virtual_board_to_the_step_over_many_turns(tmp
         belt.home()
         assert belt.stream(angles, paced=False, window=32) == n
         st = belt.status()
-    model = BoardModel(default_shaper())
+    model = BoardModel(default_strategy())  # what the board runs when nothing is stored
     got = model.run(angles)
     rows = np.genfromtxt(trace, delimiter=",", names=True)[-n:]
     assert abs(got.turns[-1]) >= 10  # the run really winds up turns

@@ -15,6 +15,7 @@ from flyingbelt.device import BeltClient, DeviceError
 from flyingbelt.device.protocol import decode, encode, upload_lines
 from flyingbelt.device.vectors import VECTORS, text
 from flyingbelt.device.virtual import VirtualBoard
+from flyingbelt.device.strategies import default_strategy
 from flyingbelt.shaping import default_shaper, design, paper_modes
 from flyingbelt.shaping.coeffs import crc32_of_taps, save_xml
 
@@ -47,7 +48,8 @@ def test_shared_vectors_are_the_python_stream():
 def test_upload_commit_restart_keeps_the_crc(tmp_path, shaper):
     flash = tmp_path / "flash.bin"
     with VirtualBoard(flash=flash, lockstep=True) as vb, BeltClient(vb.port) as belt:
-        assert int(belt.status()["crc"], 16) == crc32_of_taps(default_shaper().taps)
+        default = np.concatenate([s.taps for s in default_strategy().shapers])
+        assert int(belt.status()["crc"], 16) == crc32_of_taps(default)  # the built-in one
         crc = belt.upload(shaper)
     with VirtualBoard(flash=flash, lockstep=True) as vb, BeltClient(vb.port) as belt:
         st = belt.status()
