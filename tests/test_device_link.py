@@ -13,10 +13,10 @@ import serial
 from flyingbelt.cli import main
 from flyingbelt.device import BeltClient, DeviceError
 from flyingbelt.device.protocol import decode, encode, upload_lines
+from flyingbelt.device.strategies import default_strategy
 from flyingbelt.device.vectors import VECTORS, text
 from flyingbelt.device.virtual import VirtualBoard
-from flyingbelt.device.strategies import default_strategy
-from flyingbelt.shaping import default_shaper, design, paper_modes
+from flyingbelt.shaping import design, paper_modes
 from flyingbelt.shaping.coeffs import crc32_of_taps, save_xml
 
 

@@ -1,8 +1,8 @@
 """``BoardModel``: the board in Python, tick for tick and bit for bit — the limiter (the way
 round from the last target, within a turn of the stage's whole-step position), the float32 FIR
 or the router of K shaper classes (``firmware/core/router.h``: each increment of the limited
-target routed by its size [steps] to one class, y = Σ_k h_k * u_k), the follower with its float32 speed, the simulated stage and the re-basing of whole turns — so
-that a long run on the virtual board can be checked step for step.
+target routed by its size [steps] to one class, y = Σ_k h_k * u_k), the follower with its
+float32 speed, the simulated stage and the re-basing of whole turns — so that a long run on the virtual board can be checked step for step.
 
 It models the board *after homing* (the stage at 0, at rest, the FIR's history 0) driven in
 lockstep: each target frame is handled, then one 10 ms tick runs. Within a tick the sketch
@@ -176,7 +176,7 @@ class BoardModel:
         self.offs = np.cumsum([0] + [s.n for s in shapers]).astype(np.int64)
         self.heads = np.zeros(len(shapers), dtype=np.int64)
         self.levels = np.zeros(len(shapers), dtype=np.float32)
-        self.edges = np.array(edges + [0], dtype=np.float32)
+        self.edges = np.array([*edges, 0], dtype=np.float32)
         s0 = limit_steps(idle_deg, 0.0, 0.0, -UNLIMITED_STEPS, UNLIMITED_STEPS, self.rev)
         # the firmware converts its float limits to steps in double, then to float
         self._f = np.array([0.0, 0.0, s0, 0.0, 0.0,

@@ -19,6 +19,7 @@ compares each target increment's size [steps] with them.
 
 from __future__ import annotations
 
+import itertools
 import math
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -129,7 +130,7 @@ def strategy_problems(strategy: MoveStrategy, max_classes: int = FIRMWARE_MAX_CL
                         f"{FIRMWARE_MAX_TAPS}")
     e = edges_steps(strategy, steps_per_rev)
     if any(a <= 0 or a > FIRMWARE_MAX_EDGE_STEPS for a in e) or any(
-            b <= a for a, b in zip(e, e[1:], strict=False)):
+            b <= a for a, b in itertools.pairwise(e)):
         problems.append(f"its edges in whole steps {e} are not increasing within "
                         f"1..{FIRMWARE_MAX_EDGE_STEPS}")
     return problems
@@ -165,7 +166,7 @@ def strategy_c_header(strategy: MoveStrategy, name: str = "DEFAULT_STRATEGY",
         f"static const uint32_t {low}_n[{name}_CLASSES] = "
         f"{{{', '.join(f'{t.size}u' for t in t32)}}};",
         f"static const uint32_t {low}_edges[{name}_CLASSES] = "
-        f"{{{', '.join(f'{e}u' for e in edges + [0])}}};  // K − 1 edges (and a 0)",
+        f"{{{', '.join(f'{e}u' for e in [*edges, 0])}}};  // K − 1 edges (and a 0)",
         f"static const float {low}_taps[{name}_TAPS] = {{",
     ]
     flat = taps_float32(taps)
