@@ -2,7 +2,8 @@
 round from the last target, within a turn of the stage's whole-step position), the float32 FIR
 or the router of K shaper classes (``firmware/core/router.h``: each increment of the limited
 target routed by its size [steps] to one class, y = Σ_k h_k * u_k), the follower with its
-float32 speed, the simulated stage and the re-basing of whole turns — so that a long run on the virtual board can be checked step for step.
+float32 speed, the simulated stage and the re-basing of whole turns — so that a long run on
+the virtual board can be checked step for step.
 
 It models the board *after homing* (the stage at 0, at rest, the FIR's history 0) driven in
 lockstep: each target frame is handled, then one 10 ms tick runs. Within a tick the sketch
