@@ -66,12 +66,52 @@ def _classic(args, sf_given: bool):
     return Shaper(shaper.taps, args.ts, modes, shaper.kind)
 
 
+def _strategy(args) -> int:
+    """``--strategy NAME``: the move-aware strategy (or one shaper) as a coefficient file."""
+    from flyingbelt.device.strategies import build_strategy
+    from flyingbelt.device.strategy_files import edges_steps, save_strategy, strategy_problems
+    from flyingbelt.units import DEG
+
+    for attr, flag in (*OPTIMISED_ONLY, ("classic", "--classic")):
+        if getattr(args, attr) not in (None, False):
+            raise ValueError(f"--strategy {args.strategy} cannot be combined with {flag}")
+    modes = _swing_named(_design_modes(args))
+    strategy = build_strategy(args.strategy, modes, args.ts, 0.15 if args.sf is None else args.sf)
+    if args.output:
+        save_strategy(strategy, args.output)
+    for j, s in enumerate(strategy.shapers):  # each class must fit the board, as one shaper
+        warn_board_compatibility(s, f"{args.output or 'this strategy'} (class {j + 1})")
+    for p in strategy_problems(strategy):
+        print(f"warning: {args.output or 'this strategy'} cannot be uploaded to the board: {p}",
+              file=sys.stderr)
+    edges = [e / DEG for e in strategy.edges_rad]
+    if args.json:
+        print(json.dumps({"strategy": strategy.name, "ts_s": strategy.ts_s,
+                          "edges_deg": edges, "edges_steps": edges_steps(strategy),
+                          "classes": [{"kind": s.kind, "n": s.n, "duration_s": s.duration_s}
+                                      for s in strategy.shapers],
+                          "taps_per_tick": strategy.taps_per_tick}))
+        return 0
+    print(f"{strategy.name} strategy, Ts = {1e3 * strategy.ts_s:g} ms, "
+          f"{len(strategy.shapers)} class(es), {strategy.taps_per_tick} taps per tick")
+    bounds = [0.0, *edges]
+    for j, s in enumerate(strategy.shapers):
+        upto = f"{bounds[j]:g}..{edges[j]:g} deg" if j < len(edges) else f"> {bounds[j]:g} deg"
+        print(f"  class {j + 1}: moves {upto if edges else 'of every size'}: {s.kind}, "
+              f"n = {s.n} taps, duration {s.duration_s:.2f} s")
+    if args.output:
+        print(f"  written: {args.output}")
+    return 0
+
+
 def cmd_design(args) -> int:
     from flyingbelt.shaping import design, design_time_optimal
     from flyingbelt.shaping.coeffs import save_xml
     from flyingbelt.shaping.turns import design_for_turns, swing_omegas, worst_turn_residual
     from flyingbelt.units import DEG
 
+    if args.strategy:
+        return _strategy(args)
     worst = None
     sf = 0.15 if args.sf is None else args.sf
     if args.classic:
@@ -128,7 +168,12 @@ def cmd_header(args) -> int:
     from flyingbelt.shaping import default_shaper
     from flyingbelt.shaping.coeffs import to_c_header
 
-    text = to_c_header(default_shaper())
+    if args.strategy:  # the router's default: firmware/core/default_strategy.h
+        from flyingbelt.device.strategy_files import load_coefficients, strategy_c_header
+
+        text = strategy_c_header(load_coefficients(args.strategy))
+    else:
+        text = to_c_header(default_shaper())
     if args.output:
         atomic_write_text(Path(args.output), text)
     else:
@@ -155,9 +200,17 @@ def register(sub) -> None:
                    help="a classic shaper for one mode (--omega, --xi) instead of the optimised "
                         "design, digitized onto the Ts grid (ei, 2hei, 3hei: extra-insensitive, "
                         "5 %% tolerance, exact for any damping)")
+    p.add_argument("--strategy", choices=["h2", "h2_turns", "move_aware", "move_aware_direct"],
+                   help="a move-aware strategy instead of one shaper: each target increment "
+                        "goes by its size to one of its shapers (h2, h2_turns: one shaper for "
+                        "every move; move_aware, move_aware_direct: H2 up to 60 deg, a "
+                        "turn-robust class above)")
     p.add_argument("-o", "--output", metavar="XML", help="write the coefficient file")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.set_defaults(func=cmd_design)
     p = sub.add_parser("header", help="regenerate the firmware's default shaper header")
     p.add_argument("-o", "--output", metavar="FILE", help="default: stdout")
+    p.add_argument("--strategy", metavar="XML",
+                   help="the default strategy's header (firmware/core/default_strategy.h) "
+                        "from this coefficient file, e.g. data/default_strategy.xml")
     p.set_defaults(func=cmd_header)

@@ -28,15 +28,22 @@ def cmd_virtual_board(args) -> int:
 
 def cmd_upload(args) -> int:
     from flyingbelt.device import BeltClient, board_compatibility
-    from flyingbelt.shaping.coeffs import load_xml
+    from flyingbelt.device.strategy_files import load_coefficients, strategy_problems
 
-    shaper = load_xml(args.xml)  # validated before anything is sent
-    problems = board_compatibility(shaper)
+    strategy = load_coefficients(args.xml)  # validated before anything is sent
+    problems = [p for s in strategy.shapers for p in board_compatibility(s)]
+    if len(strategy.shapers) > 1:
+        problems += strategy_problems(strategy)
     if problems:
         raise ValueError(f"{args.xml} cannot be uploaded to the board: " + "; ".join(problems))
     with BeltClient(port_from(args)) as belt:
-        crc = belt.upload(shaper)  # checked again against what the board says in HELLO
-    print(f"uploaded and verified: {shaper.n} taps, crc32 {crc:08x}")
+        crc = belt.upload(strategy)  # checked again against what the board says in HELLO
+    if len(strategy.shapers) == 1:
+        print(f"uploaded and verified: {strategy.shapers[0].n} taps, crc32 {crc:08x}")
+    else:
+        print(f"uploaded and verified: {strategy.name}, "
+              f"{len(strategy.shapers)} classes of {'+'.join(str(s.n) for s in strategy.shapers)}"
+              f" taps, crc32 {crc:08x}")
     return 0
 
 
@@ -56,6 +63,11 @@ def cmd_status(args) -> int:
                 doc[key] = int(st[key])
         if "store" in st:
             doc["store"] = st["store"]
+        if "classes" in st:  # a firmware with the router: the strategy it runs
+            doc["classes"] = int(st["classes"])
+            doc["edges_steps"] = [int(e) for e in st["edges"].split(",") if e != "-"]
+            doc["class_taps"] = [int(n) for n in st["class_taps"].split(",")]
+            doc["class_crc32"] = st["class_crc"].lower().split(",")
         print(json.dumps(doc))
         return 0
     for k, v in st.items():
@@ -114,9 +126,10 @@ def register(sub) -> None:
     p.add_argument("--link", metavar="PATH", help="a stable symlink to the pty")
     p.add_argument("--lockstep", action="store_true", help="one 10 ms tick per target frame")
     p.set_defaults(func=cmd_virtual_board)
-    p = sub.add_parser("upload", help="upload a shaper XML to the board, verified by CRC")
+    p = sub.add_parser("upload", help="upload a shaper or strategy XML to the board, verified "
+                                      "by CRC")
     add_port(p)
-    p.add_argument("xml", help="a coefficient file from `flyingbelt design -o`")
+    p.add_argument("xml", help="a coefficient file from `flyingbelt design [--strategy NAME] -o`")
     p.set_defaults(func=cmd_upload)
     p = sub.add_parser("status", help="the board's state, position and active shaper")
     add_port(p)

@@ -53,7 +53,15 @@ from flyingbelt.device.protocol import (
     status_fields,
     upload_lines,
 )
-from flyingbelt.shaping.coeffs import crc32_of_taps, load_xml
+from flyingbelt.device.strategy_files import load_coefficients
+from flyingbelt.device.strategy_upload import (
+    all_taps,
+    status_mismatch,
+    strategy_upload_lines,
+    uploadable_problems,
+)
+from flyingbelt.moves.strategy import MoveStrategy
+from flyingbelt.shaping.coeffs import crc32_of_taps
 from flyingbelt.shaping.shaper import Shaper
 
 #: Lines skipped at most while waiting for one reply.
@@ -269,12 +277,17 @@ class BeltClient:
         if problems:
             raise DeviceError("cannot upload this shaper: " + "; ".join(problems))
 
-    def upload(self, shaper: Shaper | str | Path) -> int:
-        """Upload and commit a shaper (a ``Shaper`` or an XML file); returns its CRC-32 after
-        checking that the board reports the same CRC and length. A link fault mid-upload
-        reconnects (HELLO voids the staged part) and starts again from the beginning, once."""
-        if not isinstance(shaper, Shaper):
-            shaper = load_xml(shaper)
+    def upload(self, shaper: Shaper | MoveStrategy | str | Path) -> int:
+        """Upload and commit a shaper or a move-aware strategy (a ``Shaper``, a
+        ``MoveStrategy`` or a coefficient file); returns the CRC-32 of all its taps after
+        checking that the board reports the same set. A link fault mid-upload reconnects (HELLO
+        voids the staged part) and starts again from the beginning, once."""
+        if isinstance(shaper, (str, Path)):
+            shaper = load_coefficients(shaper)
+        if isinstance(shaper, MoveStrategy):
+            if len(shaper.shapers) > 1:
+                return self._upload_strategy(shaper)
+            shaper = shaper.shapers[0]  # one class: the single shaper's upload (any board)
         self.check_uploadable(shaper)
         lines = upload_lines(shaper.taps, shaper.ts_s)
         for attempt in (0, 1):
@@ -292,6 +305,29 @@ class BeltClient:
             raise DeviceError(f"upload not verified: the board has crc {st['crc']} and "
                               f"{st['taps']} taps, expected {crc:08x} and {shaper.n}")
         return crc
+
+    def _upload_strategy(self, strategy: MoveStrategy) -> int:
+        if self.board is None:
+            self.open()
+        problems = uploadable_problems(strategy, self.board)
+        if problems:
+            raise DeviceError("cannot upload this strategy: " + "; ".join(problems))
+        self._send_upload(strategy_upload_lines(strategy))
+        wrong = status_mismatch(strategy, self.status())
+        if wrong:
+            raise DeviceError("upload not verified: the board reports " + ", ".join(wrong))
+        return crc32_of_taps(all_taps(strategy))
+
+    def _send_upload(self, lines: list[bytes]) -> None:
+        for attempt in (0, 1):
+            try:
+                for line in lines:
+                    self._ok(self._exchange(line), line)
+                return
+            except _LINK_FAULTS:
+                if attempt:
+                    raise
+                self._reopen()
 
     def home(self, timeout_s: float = 60.0) -> None:
         self.request(encode("HOME"))

@@ -12,15 +12,17 @@ from flyingbelt.shaping.coeffs import FIRMWARE_MAX_TAPS
 
 @dataclass(frozen=True)
 class BoardInfo:
-    """``OK HELLO 1 flyingbelt <fw> maxtaps=4096 line=200 chunk=16 tick_us=10000``.
+    """``OK HELLO 1 flyingbelt <fw> maxtaps=4096 line=200 chunk=16 tick_us=10000 classes=3``.
 
-    ``tick_us`` is ``None`` for a firmware that does not report it (it ran a 10 ms tick)."""
+    ``tick_us`` is ``None`` for a firmware that does not report it (it ran a 10 ms tick);
+    ``classes`` is 1 for one without a router (it runs one shaper)."""
 
     protocol: int
     firmware: str
     maxtaps: int
     tick_us: int | None
     fields: tuple[str, ...]
+    classes: int = 1
 
     @property
     def tick(self) -> int:
@@ -38,6 +40,7 @@ class BoardInfo:
             maxtaps = int(kv.get("maxtaps", FIRMWARE_MAX_TAPS))
             tick_us = int(kv["tick_us"]) if "tick_us" in kv else None
             protocol = int(f[0])
+            classes = int(kv.get("classes", 1))
         except ValueError:
             raise NotABoardError(f"{port}: malformed HELLO reply {' '.join(f)!r}") from None
-        return cls(protocol, f[2], maxtaps, tick_us, tuple(f))
+        return cls(protocol, f[2], maxtaps, tick_us, tuple(f), classes)
