@@ -12,7 +12,7 @@ constexpr size_t kMaxTaps = 4096;      // FIR length limit [taps] (RAM: 16 KiB r
 constexpr size_t kMaxLine = 200;       // longest accepted line, '\n' included [bytes]
 constexpr size_t kMaxChunkTaps = 16;   // taps per upload chunk
 constexpr int kMaxFields = 24;         // fields per line
-constexpr size_t kMaxReply = 384;      // the longest reply, '\n' included [bytes] (STATUS ~300)
+constexpr size_t kMaxReply = 512;      // the longest reply, '\n' included [bytes] (STATUS ≤ 390)
 constexpr uint32_t kTickMicros = 10000;  // the 100 Hz update period [µs]: shapers must match it
 constexpr float kTickSeconds = 0.01f;    // the same period [s]
 
