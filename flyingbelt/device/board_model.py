@@ -211,6 +211,11 @@ class BoardModel:
         return r if self._f[2] >= 0 else -r
 
     @property
+    def limited_steps(self) -> float:
+        """The limiter's last output, the router's input [steps] (re-based, not rounded)."""
+        return float(self._f[2])
+
+    @property
     def turns(self) -> int:
         return int(self._i[1])
 
