@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from flyingbelt.cli import main
-from flyingbelt.device.strategies import DEFAULT_FILE, DEFAULT_HEADER, default_strategy
+from flyingbelt.device.strategies import DEFAULT_HEADER, default_strategy
 from flyingbelt.device.strategy_files import (
     edges_steps,
     load_coefficients,
@@ -53,7 +53,7 @@ def test_a_tampered_class_is_named(tmp_path):
     crc = f"{crc32_of_taps(s.shapers[1].taps):08x}"
     bad = tmp_path / "bad.xml"
     bad.write_text(text.replace(crc, "00000000"))
-    with pytest.raises(CoefficientFileError, match="class 2.*CRC-32 mismatch"):
+    with pytest.raises(CoefficientFileError, match=r"class 2.*CRC-32 mismatch"):
         load_coefficients(bad)
     bad.write_text(text.replace(f'rad="{60 * DEG!r}"', 'rad="1.0 0.5"'))
     with pytest.raises(CoefficientFileError, match="2 shapers need 1 edges"):
