@@ -1,12 +1,12 @@
 """Strategy coefficient files (a strategy, or one shaper as before), the firmware's generated
 default header, and the CLI that writes and uploads them."""
 
-import os
 import sys
 
 import numpy as np
 import pytest
 
+from flyingbelt import quick
 from flyingbelt.cli import main
 from flyingbelt.device.strategies import DEFAULT_HEADER, default_strategy
 from flyingbelt.device.strategy_files import (
@@ -71,7 +71,7 @@ def test_the_firmware_default_header_is_generated_from_the_default_file():
     assert strategy.taps_per_tick * 4 <= 16 * 1024  # flash: the taps fit the router's pool
 
 
-@pytest.mark.skipif(bool(os.environ.get("FLYINGBELT_QUICK")), reason="designs for ~30 s")
+@pytest.mark.skipif(quick(), reason="designs for ~30 s (FLYINGBELT_QUICK=0 runs it)")
 def test_the_default_file_is_the_best_strategy_designed_for_the_paper_belt():
     from flyingbelt.device.strategies import DEFAULT_STRATEGY, build_strategy
     from flyingbelt.shaping import paper_modes
