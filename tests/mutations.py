@@ -217,6 +217,16 @@ MUTATIONS: list[Mutation] = [
     m("fw-store-skips-crc", "firmware", CORE,
       "  if (taps_crc(stage_, sn_) != scrc_)\n", "  if (false)\n",
       DEVICE, "the coefficient store commits an upload whose CRC is wrong"),
+    m("fw-router-edge-inclusive", "firmware", CORE,
+      "while (k + 1 < k_ && size > edges_[k]) ++k;",
+      "while (k + 1 < k_ && size >= edges_[k]) ++k;",
+      ("test_device_strategy.py",), "the router sends a move on an edge to the larger class"),
+    m("fw-router-no-levels", "firmware", CORE,
+      "    shift_class(c_[j], m);\n    shift_class(c_[0], -m);\n", "",
+      ("test_device_strategy.py",), "the router lets a class's level grow beyond a turn"),
+    m("model-router-routes-by-signed-size", "link", "flyingbelt/device/board_model.py",
+      "        size = abs(d)\n", "        size = d\n",
+      ("test_device_strategy.py",), "the board model routes every move back to class 0"),
 ]
 
 
