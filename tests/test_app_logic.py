@@ -20,8 +20,10 @@ from flyingbelt.app.session import BoardError, Session
 from flyingbelt.app.settings import SIMULATED, AppSettings, SettingsStore
 from flyingbelt.app.sources import SyntheticSource
 from flyingbelt.app.stabilise import Stabiliser, figure_png
+from flyingbelt.device.strategies import default_strategy
+from flyingbelt.device.strategy_upload import set_crc
 from flyingbelt.modes import ModalSet
-from flyingbelt.shaping import default_shaper, design, paper_modes
+from flyingbelt.shaping import design, paper_modes
 from flyingbelt.shaping.coeffs import crc32_of_taps, load_xml
 from flyingbelt.vision.config import load_config
 from flyingbelt.vision.geometry import FisheyeCamera
@@ -156,7 +158,7 @@ def test_coefficient_files_keep_the_previous_set(tmp_path):
     files = CoefficientFiles(tmp_path)
     first, what = files.previous_shaper()
     assert "built-in default" in what
-    np.testing.assert_array_equal(first.taps, default_shaper().taps)
+    assert set_crc(first) == set_crc(default_strategy())  # what the firmware runs
     a, b = design(paper_modes(), 0.01, 0.1), design(paper_modes(), 0.01, 0.3)
     files.uploaded(a)
     files.uploaded(b)

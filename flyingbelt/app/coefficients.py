@@ -1,6 +1,6 @@
 """The coefficient files the app uploaded: ``shaper.xml`` (on the board now) and
 ``shaper_previous.xml`` (the one before it), so that one click restores the previous set.
-Before the first upload the previous set is the firmware's built-in default."""
+Before the first upload the previous set is the firmware's built-in default (a strategy)."""
 
 from __future__ import annotations
 
@@ -8,8 +8,11 @@ import base64
 import os
 from pathlib import Path
 
-from flyingbelt.shaping import Shaper, default_shaper
-from flyingbelt.shaping.coeffs import crc32_of_taps, load_xml, save_xml, to_xml
+from flyingbelt.device.strategies import default_strategy
+from flyingbelt.device.strategy_files import load_coefficients, save_strategy
+from flyingbelt.moves.strategy import MoveStrategy
+from flyingbelt.shaping import Shaper
+from flyingbelt.shaping.coeffs import crc32_of_taps, save_xml, to_xml
 
 
 def download_link(shaper: Shaper, name: str = "shaper.xml") -> str:
@@ -24,14 +27,19 @@ class CoefficientFiles:
         self.active = Path(folder) / "shaper.xml"
         self.previous = Path(folder) / "shaper_previous.xml"
 
-    def previous_shaper(self) -> tuple[Shaper, str]:
+    def previous_shaper(self) -> tuple[Shaper | MoveStrategy, str]:
         """The set to restore and its description."""
         if self.previous.exists():
-            return load_xml(self.previous), f"the previous file ({self.previous.name})"
-        return default_shaper(), "the firmware's built-in default"
+            strategy = load_coefficients(self.previous)
+            what = f"the previous file ({self.previous.name})"
+            return (strategy.shapers[0] if len(strategy.shapers) == 1 else strategy), what
+        return default_strategy(), "the firmware's built-in default"
 
-    def uploaded(self, shaper: Shaper) -> None:
+    def uploaded(self, shaper: Shaper | MoveStrategy) -> None:
         """Record a verified upload: the active file becomes the previous one."""
         if self.active.exists():
             os.replace(self.active, self.previous)
-        save_xml(shaper, self.active)
+        if isinstance(shaper, Shaper):
+            save_xml(shaper, self.active)
+        else:
+            save_strategy(shaper, self.active)

@@ -104,11 +104,11 @@ class Installation:
             if self.design is None:
                 raise FieldError("design", "design a shaper first")
             shaper = self.design.shaper
-        from flyingbelt.shaping.coeffs import crc32_of_taps
+        from flyingbelt.device.strategy_upload import set_crc
 
-        board_crc = self.session.upload(shaper)
+        board_crc = self.session.upload(shaper)  # a shaper, or a strategy (the default)
         self.coefficients.uploaded(shaper)
-        return crc32_of_taps(shaper.taps), board_crc
+        return set_crc(shaper), board_crc
 
     def restore(self) -> tuple[int, int, str]:
         shaper, what = self.coefficients.previous_shaper()

@@ -20,6 +20,14 @@ from flyingbelt.device.strategy_files import edges_steps, strategy_problems
 from flyingbelt.moves.strategy import MoveStrategy
 from flyingbelt.planning import STEPS_PER_REV
 from flyingbelt.shaping.coeffs import crc32_of_taps
+from flyingbelt.shaping.shaper import Shaper
+
+
+def set_crc(coefficients: Shaper | MoveStrategy) -> int:
+    """The CRC-32 a board reports (``crc=``) for a shaper or a strategy: of all its taps."""
+    if isinstance(coefficients, Shaper):
+        return crc32_of_taps(coefficients.taps)
+    return crc32_of_taps(all_taps(coefficients))
 
 
 def all_taps(strategy: MoveStrategy) -> np.ndarray:
