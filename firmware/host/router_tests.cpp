@@ -326,6 +326,35 @@ static void test_damaged_strategy_blobs() {
   CHECK(b.status().field("store") == "flash" && b.status().field("classes") == "2");
 }
 
+// A strategy committed onto a two-slot flash that does not write atomically, the write cut after
+// every byte: the next boot runs the old set (one shaper) or, only if written whole, the new
+// strategy — never a mixture — and a damaged slot counts once in errors.
+static void test_power_cut_while_committing_a_strategy() {
+  const Two two;
+  const auto old_taps = random_taps(24, 9);
+  size_t right = 0, cuts = 0;
+  const size_t len = 32 + 98 * 4 + 4;
+  for (size_t cut = 0; cut <= len; ++cut, ++cuts) {
+    TestFlash a, b;
+    a.other = &b;
+    {
+      Board x(&a);
+      CHECK(upload(x, old_taps));  // slot A: one shaper
+      b.cut_after = long(cut);
+      const bool committed = is_ok(upload_strategy(x, two.us(), two.all), "UE");
+      CHECK(committed == (cut == len));
+      CHECK(x.status().field("classes") == (committed ? "2" : "1"));  // the running set
+    }
+    Board y(&a);
+    const Reply s = y.status();
+    const bool is_new = s.field("classes") == "2" && s.field("crc") == hex8(taps_crc(two.all));
+    const bool is_old = s.field("classes") == "1" && s.field("crc") == hex8(taps_crc(old_taps));
+    const bool counted = s.field("errors") == "1";  // slot B holds a cut blob (even 0 bytes)
+    right += cut == len ? is_new && s.field("errors") == "0" : is_old && counted;
+  }
+  CHECK(right == cuts);
+}
+
 int main() {
   test_one_class_is_the_fir();
   test_two_classes_route_a_mid_move_target();
@@ -334,5 +363,6 @@ int main() {
   test_upload_store_round_trip_and_routing();
   test_refusals_leave_the_set();
   test_damaged_strategy_blobs();
+  test_power_cut_while_committing_a_strategy();
   return test_summary();
 }
