@@ -30,6 +30,8 @@ from tqdm import tqdm
 
 from flyingbelt.device import BeltClient, DeviceError
 from flyingbelt.device.protocol import decode, encode, upload_lines
+from flyingbelt.device.strategies import default_strategy
+from flyingbelt.device.strategy_upload import set_crc
 from flyingbelt.device.virtual import VirtualBoard
 from flyingbelt.shaping import default_shaper
 from flyingbelt.shaping.coeffs import crc32_of_taps
@@ -225,7 +227,7 @@ def corrupt_flash(trials: int, tmp: Path) -> list[Row]:
     with VirtualBoard(flash=flash, lockstep=True) as vb, BeltClient(vb.port) as belt:
         belt.upload(_other_shaper(1))
     good = flash.read_bytes()
-    default_crc = crc32_of_taps(default_shaper().taps)
+    default_crc = set_crc(default_strategy())  # the firmware's built-in strategy
     for kind in ("zero-length", "truncated", "zeroed", "one bit flipped"):
         out = Counter()
         for _ in range(trials):

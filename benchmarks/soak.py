@@ -29,8 +29,8 @@ from tqdm import tqdm
 
 from flyingbelt.device import BeltClient
 from flyingbelt.device.board_model import BoardModel
+from flyingbelt.device.strategies import default_strategy
 from flyingbelt.device.virtual import VirtualBoard
-from flyingbelt.shaping import default_shaper
 
 RATE_HZ = 100
 REV = 10_000
@@ -102,7 +102,7 @@ def _unwrapped(st: dict) -> tuple[int, int]:
 def stream_and_check(belt: BeltClient, angles: np.ndarray, window: int,
                      check_every: int) -> dict:
     """Stream every frame; at each checkpoint compare STATUS with the model."""
-    model = BoardModel(default_shaper())
+    model = BoardModel(default_strategy())  # what the board runs when nothing is stored
     worst = 0
     with tqdm(total=angles.size, unit="frame", unit_scale=True, desc="soak") as bar:
         for chunk in _chunks(angles, check_every):
@@ -119,7 +119,7 @@ def trace_difference(trace: Path, angles: np.ndarray, chunk: int = 200_000) -> d
     with trace.open("rb") as f:
         rows = sum(buf.count(b"\n") for buf in iter(lambda: f.read(1 << 20), b"")) - 1
     skip = rows - angles.size  # the homing ticks come first
-    model = BoardModel(default_shaper())
+    model = BoardModel(default_strategy())  # what the board runs when nothing is stored
     worst = {"motor_steps": 0.0, "target_steps": 0.0, "shaped_steps": 0.0}
     with trace.open() as f:
         for _ in range(skip + 1):
