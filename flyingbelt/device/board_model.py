@@ -58,7 +58,7 @@ class BoardTrace:
     turns: np.ndarray
 
 
-@numba.njit(cache=True)
+@numba.njit  # not cached: it calls _fir_step (another file), whose changes a cache misses
 def _router_step(taps, ring, offs, heads, levels, edges, prev, x):
     """One tick of the firmware's router (router.cpp): returns (y, the new previous target).
     One class is the FIR fed x itself; else the change since ``prev`` goes whole to the class
@@ -84,14 +84,14 @@ def _router_step(taps, ring, offs, heads, levels, edges, prev, x):
     return y, prev
 
 
-@numba.njit(cache=True)
+@numba.njit  # not cached, as the functions that call it
 def _shift_class(ring, offs, levels, j, d):
     for i in range(offs[j], offs[j + 1]):
         ring[i] = np.float32(ring[i] - d)
     levels[j] = np.float32(levels[j] - d)
 
 
-@numba.njit(cache=True)
+@numba.njit  # not cached, as the functions that call it
 def _level(ring, offs, levels, rev32):
     """Router::level: whole turns of every class j ≥ 1 (level and history) into class 0."""
     for j in range(1, levels.size):
