@@ -1,17 +1,17 @@
-"""The twin's board and belt: the router mirror is BoardModel for one shaper, and the whole path
-(limiter → shaper → follower → nonlinear model) agrees with ``moves.evaluate``, which derives
-the same motion another way (the planning module's stepper model on the float64 reference)."""
+"""The twin's board and belt: the firmware build moves the stage as BoardModel does, and the
+whole path (limiter → shaper → follower → nonlinear model) agrees with ``moves.evaluate``,
+which derives the same motion another way (the planning module's stepper model on the float64
+reference)."""
 
 import math
 
 import numpy as np
 import pytest
 
-from flyingbelt.device.board_model import BoardModel
 from flyingbelt.moves.evaluate import run_targets
 from flyingbelt.moves.strategy import move_aware
 from flyingbelt.twin.belt import simulate_belt, stage_motion
-from flyingbelt.twin.firmware import router_board, run_board, stage_angle, wire
+from flyingbelt.twin.firmware import run_board, stage_angle
 from flyingbelt.twin.strategies import build, check_names
 from flyingbelt.units import DEG
 
@@ -26,25 +26,6 @@ def _visitors(n, seed):
     rng = np.random.default_rng(seed)
     hold = np.repeat(rng.uniform(-100, 100, n // 150 + 1), 150)[:n]
     return (hold + np.cumsum(rng.normal(0, 0.2, n))).clip(-100, 100) * DEG
-
-
-def test_the_router_mirror_with_one_shaper_is_the_board_model(modes):
-    h2 = build("h2", modes)
-    deg = wire(_visitors(4000, seed=2))
-    board = BoardModel(h2.shapers[0])
-    want = board.run(deg, wire=False).motor
-    assert board.turns == 0
-    assert np.array_equal(router_board(h2, deg), want)
-
-
-def test_the_router_mirror_shapes_as_the_float64_router(modes):
-    ma = move_aware(modes)
-    shaped = []
-    router_board(ma, wire(_visitors(3000, seed=5)), shaped=shaped)
-    s, y = np.array(shaped).T
-    rev = 10_000
-    want = ma.filter(s * 2 * math.pi / rev, initial=0.0) * rev / (2 * math.pi)
-    assert np.max(np.abs(y - want)) < 0.02  # float32 arithmetic on ~3000 steps
 
 
 @pytest.mark.parametrize("name", ["h2", "move_aware"])
@@ -77,10 +58,14 @@ def test_unknown_names_are_refused():
         run_board(build("none", None), np.zeros(3), board="real")
 
 
-def test_the_virtual_board_moves_the_stage_as_the_board_model(modes):
-    h2 = build("h2", modes)
+@pytest.mark.parametrize("name", ["h2", "move_aware"])
+def test_the_virtual_board_moves_the_stage_as_the_board_model(modes, name):
+    strategy = move_aware(modes) if name == "move_aware" else build(name, modes)
     targets = _visitors(1500, seed=8)
-    real, what = run_board(h2, targets, board="virtual")
-    model, _ = run_board(h2, targets, board="model")
+    real, what = run_board(strategy, targets, board="virtual")
+    model, _ = run_board(strategy, targets, board="model")
     assert what == "virtual board"
     assert np.array_equal(real, model)
+    if name == "move_aware":  # the large class really ran
+        jumps = np.abs(np.diff(targets))
+        assert np.any(jumps > strategy.edges_rad[0])
