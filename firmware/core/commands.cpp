@@ -22,6 +22,11 @@ const Controller::Command Controller::kCommands[] = {
     {"HOME", true, &Controller::cmd_home},     {"IDLE", true, &Controller::cmd_idle},
     {"LIMITS", true, &Controller::cmd_limits}, {"UB", true, &Controller::cmd_ub},
     {"UC", true, &Controller::cmd_uc},         {"UE", true, &Controller::cmd_ue},
+    // over-the-air update (ota_session.h); OS only reads
+    {"OB", true, &Controller::cmd_ota}, {"OC", true, &Controller::cmd_ota},
+    {"OE", true, &Controller::cmd_ota}, {"OA", true, &Controller::cmd_ota},
+    {"OR", true, &Controller::cmd_ota}, {"OV", true, &Controller::cmd_ota},
+    {"OS", false, &Controller::cmd_ota},
 };
 
 void Controller::refused(Err e, const char* cmd, const char* why, char* out, size_t cap) {
@@ -72,6 +77,7 @@ Outcome Controller::cmd_hello(Fields& f, char* out, size_t cap) {
   if (v != uint32_t(kProtocolVersion)) return refuse(Err::kVersion, "this board speaks protocol 1");
   // a new session: a staged upload is void, and the next T starts the frame count afresh
   store_.abort();
+  ota_.cancel();  // and an image half received
   have_seq_ = false;
   reply_ok(out, cap, "HELLO %d flyingbelt %s maxtaps=%lu line=%lu chunk=%lu tick_us=%lu",
            kProtocolVersion, kFirmwareVersion, (unsigned long)kMaxTaps, (unsigned long)kMaxLine,

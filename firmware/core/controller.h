@@ -40,6 +40,7 @@
 #include "follower.h"
 #include "limiter.h"
 #include "line_reader.h"
+#include "ota_session.h"
 #include "protocol.h"
 #include "units.h"
 
@@ -78,6 +79,9 @@ class Controller {
   uint32_t gaps() const { return gaps_; }
   uint32_t frames() const { return frames_; }
   uint32_t dropped() const { return dropped_; }
+  // Over-the-air update (ota_session.h): without slots the OTA lines are refused.
+  void attach_ota(OtaSlots* slots) { ota_.attach(slots); }
+  bool restart_requested() const { return ota_.restart_requested(); }  // after OR's reply
 
  private:
   struct Command;
@@ -93,6 +97,7 @@ class Controller {
   Outcome cmd_stop(Fields& f, char* out, size_t cap);
   Outcome cmd_idle(Fields& f, char* out, size_t cap);
   Outcome cmd_limits(Fields& f, char* out, size_t cap);
+  Outcome cmd_ota(Fields& f, char* out, size_t cap);  // ota_commands.cpp
   void refused(Err e, const char* cmd, const char* why, char* out, size_t cap);
   void tick_homing(float dt, float accel);
   void tick_motion(float dt, float accel);
@@ -108,6 +113,7 @@ class Controller {
   Limiter limiter_;
   Follower follower_;
   LineReader reader_;
+  OtaSession ota_;
   State state_ = State::kStopped;
   double last_limited_ = 0.0;   // the limiter's output [steps], the FIR's input
   float last_shaped_ = 0.0f;    // the FIR's output [steps], the stepper's target

@@ -17,6 +17,8 @@ const char* err_name(Err e) {
     case Err::kFlash: return "FLASH";
     case Err::kBusy: return "BUSY";
     case Err::kVersion: return "VERSION";
+    case Err::kSha: return "SHA";
+    case Err::kOtaState: return "OTA_STATE";
   }
   return "?";
 }

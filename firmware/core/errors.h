@@ -11,6 +11,7 @@ namespace fb {
 enum class Err : int {
   kOk = 0, kChecksum = 1, kTooLong = 2, kUnknown = 3, kArgs = 4, kRange = 5,
   kUploadState = 6, kCrc = 7, kSize = 8, kFlash = 9, kBusy = 10, kVersion = 11,
+  kSha = 26, kOtaState = 27,  // the OTA lines (firmware/MQTT.md), the codes the fleet uses
 };
 const char* err_name(Err e);
 

@@ -14,6 +14,7 @@
 //   coefficient_store.h  staging, commit, load (flash / default / corrupt)
 //   line_reader.h        bytes → lines         protocol.h      fields, numbers, replies
 //   controller.h         states, tick, re-basing (commands.cpp: the commands)
+//   ota_session.h  OTA lines → ota_slots.h (two slots, roll-back)   sha256.h  the image digest
 //
 // NOTE for the board layer: the sketch must compile every firmware/core/*.cpp (make
 // firmware/flyingbelt/src a link to ../core, or link each file); its includes are relative to
@@ -29,5 +30,8 @@
 #include "follower.h"
 #include "limiter.h"
 #include "line_reader.h"
+#include "ota_session.h"
+#include "ota_slots.h"
 #include "protocol.h"
+#include "sha256.h"
 #include "units.h"

@@ -7,6 +7,7 @@
 #include <Arduino.h>
 #include <Preferences.h>
 
+#include "esp_ota_slots.h"  // over-the-air update: ESP-IDF's esp_ota_* (two slots, roll-back)
 #include "src/fb_core.h"
 
 // ---- pins (EasyDriver / A3967) ------------------------------------------------------------
@@ -54,6 +55,7 @@ class NvsFlash : public fb::Flash {
 BoardStepper stepper;
 NvsFlash flash;
 fb::Controller controller(&stepper, &flash);
+EspOtaSlots ota_slots;
 char reply[512];           // the latest reply (the virtual board reads it in lockstep)
 uint32_t replies = 0;      // replies made, sent or dropped
 uint32_t last_tick_us = 0;
@@ -69,6 +71,17 @@ static void send_reply(const char* s, size_t n) {
   }
 }
 
+// The Arduino core must not validate a new image at start (its default): the coordinator does,
+// with OV, once this firmware answers; a reset before that rolls back.
+extern "C" bool verifyRollbackLater() { return true; }
+
+// OR was answered: its reply goes out, then the restart into the new slot (on trial).
+static void restart_if_asked() {
+  if (!controller.restart_requested()) return;
+  Serial.flush();
+  esp_restart();
+}
+
 void setup() {
   pinMode(kPinHall, INPUT_PULLUP);
   pinMode(kPinEnable, OUTPUT);
@@ -77,6 +90,7 @@ void setup() {
   Serial.setTxBufferSize(kTxRing);  // before begin(), as the ESP32 core requires
   Serial.begin(115200);
   prefs.begin("flyingbelt", false);
+  controller.attach_ota(&ota_slots);
   controller.boot();
   last_tick_us = micros();
 }
@@ -87,6 +101,7 @@ void loop() {
   for (int k = 0; k < kBytesPerLoop && Serial.available() > 0; ++k) {
     const size_t n = controller.feed(char(Serial.read()), reply, sizeof reply);
     if (n > 0) send_reply(reply, n);
+    restart_if_asked();
   }
   const uint32_t now = micros();
   if (now - last_tick_us >= kTickUs) {  // the 100 Hz update, time passed in

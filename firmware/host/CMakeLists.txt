@@ -32,10 +32,10 @@ target_include_directories(fbsketchcore PUBLIC ${SKETCH}/src)
 # board behind them (clock, UART, pins, stage, flash files written the careful way)
 add_library(arduino_host STATIC arduino/clock_and_pins.cpp arduino/hardware_serial.cpp
             arduino/accelstepper_host.cpp
-            arduino/preferences_host.cpp)
+            arduino/preferences_host.cpp arduino/esp_ota_host.cpp)
 target_include_directories(arduino_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/arduino
                            ${CMAKE_CURRENT_SOURCE_DIR} ${SKETCH}/src)
-target_link_libraries(arduino_host PUBLIC hostfiles)
+target_link_libraries(arduino_host PUBLIC hostfiles fbsketchcore)
 # the real flyingbelt.ino, compiled as C++ (sketch.cpp includes it)
 add_library(sketch STATIC sketch.cpp)
 target_include_directories(sketch PRIVATE ${SKETCH})

@@ -4,6 +4,14 @@
 //
 //   fb_virtual_board [--flash FILE] [--link PATH] [--lockstep] [--trace FILE]
 //
+// Its two firmware slots are FILE.ota_0, FILE.ota_1 and FILE.otadata (RAM without --flash); at
+// start the simulated boot loader picks the slot that runs (arduino/ota_board.h: a trial boot,
+// the roll-back of one not validated, an image that does not verify never runs) and the factory
+// image (this firmware's version) goes into ota_0 when nothing was ever flashed. esp_restart()
+// (after OR) re-executes the program on the same pty: RAM is lost, the flash and the port stay,
+// as on a board behind a USB-serial bridge. An image of another project boots but never answers
+// (a firmware that does not speak this protocol), until the next power-on rolls it back.
+//
 // Prints "PORT <pty>" as its first line, then runs until killed. --link makes PATH a symlink
 // to the pty (a stable name across restarts). --lockstep advances the clock by one 10 ms tick
 // per accepted target frame (T) and through homing after HOME, instead of in real time, for
@@ -32,6 +40,7 @@
 
 #include "fb_core.h"
 #include "host_board.h"
+#include "ota_board.h"
 
 // the sketch (sketch.cpp)
 void setup();
@@ -60,6 +69,7 @@ uint64_t wall_us() {
 struct Options {
   std::string flash, link, trace;
   bool lockstep = false;
+  int master_fd = -1;  // after esp_restart(): the pty, kept open across exec
 };
 
 bool parse(int argc, char** argv, Options* o) {
@@ -69,6 +79,7 @@ bool parse(int argc, char** argv, Options* o) {
     else if (a == "--link" && i + 1 < argc) o->link = argv[++i];
     else if (a == "--trace" && i + 1 < argc) o->trace = argv[++i];
     else if (a == "--lockstep") o->lockstep = true;
+    else if (a == "--master-fd" && i + 1 < argc) o->master_fd = atoi(argv[++i]);
     else return false;
   }
   return true;
@@ -213,6 +224,37 @@ class Board {
   uint64_t start_us_ = wall_us();
 };
 
+// esp_restart(): the reply that asked for it goes out, then the program starts again from
+// main() on the same pty (a reset: RAM lost, the flash kept).
+[[noreturn]] void restart(int master, int argc, char** argv) {
+  uint8_t buf[4096];
+  for (int tries = 0; tries < 200 && host_board::serial_tx_pending() > 0; ++tries) {
+    const size_t n = host_board::serial_tx_peek(buf, sizeof buf);
+    const ssize_t w = write(master, buf, n);
+    if (w > 0) host_board::serial_tx_consume(size_t(w));
+    else usleep(5000);
+  }
+  std::vector<std::string> args;
+  for (int i = 0; i < argc; ++i) {
+    if (std::string(argv[i]) == "--master-fd") { ++i; continue; }
+    args.push_back(argv[i]);
+  }
+  args.push_back("--master-fd");
+  args.push_back(std::to_string(master));
+  std::vector<char*> cargs;
+  for (auto& a : args) cargs.push_back(&a[0]);
+  cargs.push_back(nullptr);
+  execv("/proc/self/exe", cargs.data());
+  perror("restart");
+  _exit(1);
+}
+
+// A firmware of another project booted: it never answers on this link (the pty stays open).
+int run_silent() {
+  while (!g_stop) usleep(20000);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -224,22 +266,36 @@ int main(int argc, char** argv) {
   }
   signal(SIGTERM, on_signal);
   signal(SIGINT, on_signal);
+  const bool restarted = o.master_fd >= 0;
   std::string slave;
-  const int master = open_pty(&slave);
+  const int master = restarted ? o.master_fd : open_pty(&slave);
   if (master < 0) {
     perror("pty");
     return 1;
   }
-  if (!o.link.empty()) {
+  if (restarted) slave = ptsname(master);
+  if (!o.link.empty() && !restarted) {
     unlink(o.link.c_str());
     if (symlink(slave.c_str(), o.link.c_str()) != 0) perror("symlink");
   }
-  printf("PORT %s\n", o.link.empty() ? slave.c_str() : o.link.c_str());
-  fflush(stdout);
+  if (!restarted) {
+    printf("PORT %s\n", o.link.empty() ? slave.c_str() : o.link.c_str());
+    fflush(stdout);
+  }
 
-  FILE* trace = o.trace.empty() ? nullptr : fopen(o.trace.c_str(), "w");
-  if (trace != nullptr) fprintf(trace, "t_s,target_steps,shaped_steps,motor_steps,turns\n");
+  FILE* trace = o.trace.empty() ? nullptr : fopen(o.trace.c_str(), restarted ? "a" : "w");
+  if (trace != nullptr && !restarted)
+    fprintf(trace, "t_s,target_steps,shaped_steps,motor_steps,turns\n");
   host_board::set_flash(o.flash);
+  host_board::set_ota(o.flash);
+  host_board::install_factory(fb::kFirmwareVersion);
+  const int slot = host_board::boot();
+  if (slot < 0) {
+    fprintf(stderr, "no bootable firmware in either slot\n");
+    return 3;
+  }
+  if (host_board::project_of(slot) != "flyingbelt") return run_silent();
+  host_board::set_restart_hook([master, argc, argv] { restart(master, argc, argv); });
   fb::SimStepper& stage = host_board::stage(motor);
   host_board::wire_input(kPinHall, [&stage]() { return stage.hall() ? LOW : HIGH; });
   host_board::set_time_us(0);
