@@ -62,7 +62,7 @@ class OtaSession {
   size_t last_n_ = 0;
   Sha256 sha_;
   bool restart_ = false;
-  char why_[96] = {};
+  char why_[128] = {};
 };
 
 }  // namespace fb

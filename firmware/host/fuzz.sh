@@ -12,7 +12,7 @@ flags=(-std=c++17 -O1 -g -ffp-contract=off -fsanitize=fuzzer,address,undefined
 clang++ "${flags[@]}" fuzz_protocol.cpp ../core/*.cpp durable_file.cpp -o "$out/fuzz_protocol"
 clang++ "${flags[@]}" -I../flyingbelt fuzz_sketch.cpp ../flyingbelt/src/*.cpp durable_file.cpp \
   arduino/clock_and_pins.cpp arduino/hardware_serial.cpp arduino/accelstepper_host.cpp \
-  arduino/preferences_host.cpp \
+  arduino/preferences_host.cpp arduino/esp_ota_host.cpp \
   -o "$out/fuzz_sketch"
 run() {  # target seconds corpus...
   "$out/$1" -max_total_time="$2" -max_len=4096 -print_final_stats=1 -artifact_prefix="$out/" \
