@@ -12,7 +12,7 @@
 // as on a board behind a USB-serial bridge. An image of another project boots but never answers
 // (a firmware that does not speak this protocol), until the next power-on rolls it back.
 //
-// Prints "PORT <pty>" as its first line, then runs until killed. --link makes PATH a symlink
+// Prints "PORT <pty>" as its first line once it has booted, then runs until killed. --link makes PATH a symlink
 // to the pty (a stable name across restarts). --lockstep advances the clock by one 10 ms tick
 // per accepted target frame (T) and through homing after HOME, instead of in real time, for
 // fast, deterministic tests. --trace writes "t_s,target_steps,shaped_steps,motor_steps,turns"
@@ -278,10 +278,6 @@ int main(int argc, char** argv) {
     unlink(o.link.c_str());
     if (symlink(slave.c_str(), o.link.c_str()) != 0) perror("symlink");
   }
-  if (!restarted) {
-    printf("PORT %s\n", o.link.empty() ? slave.c_str() : o.link.c_str());
-    fflush(stdout);
-  }
 
   FILE* trace = o.trace.empty() ? nullptr : fopen(o.trace.c_str(), restarted ? "a" : "w");
   if (trace != nullptr && !restarted)
@@ -293,6 +289,10 @@ int main(int argc, char** argv) {
   if (slot < 0) {
     fprintf(stderr, "no bootable firmware in either slot\n");
     return 3;
+  }
+  if (!restarted) {  // booted (the boot loader's otadata written): the board is up
+    printf("PORT %s\n", o.link.empty() ? slave.c_str() : o.link.c_str());
+    fflush(stdout);
   }
   if (host_board::project_of(slot) != "flyingbelt") return run_silent();
   host_board::set_restart_hook([master, argc, argv] { restart(master, argc, argv); });

@@ -68,8 +68,7 @@ def cmd_agent(args) -> int:
             boards.append(board)
             port = board.port
         agents.append(BeltAgent(belt, port, inst.password(belt.user),
-                                args.silence or inst.silence_s, inst.broker.root,
-                                ota_dir=args.ota_dir and Path(args.ota_dir) / bid))
+                                args.silence or inst.silence_s, inst.broker.root))
     agent = Agent(args.broker or inst.broker.url, agents, args.cafile or inst.broker.cafile)
     agent.start()
     print(f"agent: {len(agents)} belt(s) on {agent.url}", flush=True)
@@ -123,8 +122,8 @@ def cmd_simulate(args) -> int:
     inst = _installation(args)
     belts = inst.select(args.belts)
     boards = [VirtualBoard(flash=_flash(b.id)).start() for b in belts]
-    agents = [BeltAgent(b, board.port, inst.password(b.user), inst.silence_s, inst.broker.root,
-                        ota_dir=OUT / "ota" / b.id) for b, board in zip(belts, boards, strict=True)]
+    agents = [BeltAgent(b, board.port, inst.password(b.user), inst.silence_s, inst.broker.root)
+              for b, board in zip(belts, boards, strict=True)]
     agent = Agent(inst.broker.url, agents, inst.broker.cafile).start()
     try:
         if not agent.wait_connected(10):
@@ -298,7 +297,6 @@ def register(sub) -> None:
                    "stand-in that only answers, for scale tests); one per --belt")
     p.add_argument("--silence", type=float, help="idle after this many seconds without "
                    "targets [s] (default: the installation's silence_s)")
-    p.add_argument("--ota-dir", help="serve the simulated OTA store in this folder")
     p.add_argument("--stats", help="write counters and target latencies here on exit (JSON)")
     p.set_defaults(func=cmd_agent)
 
@@ -337,8 +335,8 @@ def register(sub) -> None:
     _common(p, belts=True)
     p.add_argument("xml", help="a coefficient file from `flyingbelt design -o`")
     p.set_defaults(func=cmd_upload)
-    p = fs.add_parser("update-firmware", help="over-the-air update (boards that implement "
-                      "it: for now the simulated store of virtual boards)")
+    p = fs.add_parser("update-firmware", help="over-the-air firmware update: the image "
+                      "checked by its SHA-256 on the board, a trial boot, then validated")
     _common(p, belts=True)
     p.add_argument("image", help="firmware image file")
     p.add_argument("--version", required=True, help="its version (≤ 16 characters)")

@@ -20,14 +20,13 @@ import math
 import threading
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 
 from flyingbelt.device import DeviceError
 from flyingbelt.fleet import topics as tp
 from flyingbelt.fleet.board import BoardLink, LoopbackBoard
 from flyingbelt.fleet.installation import Belt
 from flyingbelt.fleet.mqtt import make_client, start
-from flyingbelt.fleet.ota import OTA_COMMANDS, SimulatedOtaStore
+from flyingbelt.fleet.ota import OTA_COMMANDS, parse_os
 
 log = logging.getLogger("flyingbelt.agent")
 
@@ -79,12 +78,11 @@ class Counters:
 
 class BeltAgent:
     def __init__(self, belt: Belt, port: str, password: str, silence_s: float = 2.0,
-                 root: str = tp.ROOT, ota_dir: str | Path | None = None,
-                 timeout_s: float = 1.0, keep_latencies: bool = True) -> None:
+                 root: str = tp.ROOT, timeout_s: float = 1.0, keep_latencies: bool = True) -> None:
         self.belt, self.port, self.password = belt, port, password
         self.silence_s, self.root = silence_s, root
         self.board = LoopbackBoard() if port == "loopback" else BoardLink(port, timeout_s)
-        self.ota = SimulatedOtaStore(ota_dir) if ota_dir is not None else None
+        self.ota: dict[str, str] | None = None  # the board's OS reply (None: no OTA)
         self.count = Counters()
         self.keep_latencies = keep_latencies
         self.refusals: list[tuple[str, int, str]] = []  # (leaf, code, message), for tests
@@ -247,6 +245,7 @@ class BeltAgent:
             if not reply.startswith("OK"):
                 log.error("belt %s: the board refused the idle setting: %s", self.belt.id, reply)
             self._status = self.board.status()
+            self._probe_ota()
             self._homed = self._status.get("state") in ("IDLE", "RUN")
             self.count.board_reconnects += 1
             self._open_delay = 0.1
@@ -259,6 +258,25 @@ class BeltAgent:
             self._open_delay = min(2.0 * self._open_delay, 2.0)  # back-off
             log.warning("belt %s: board on %s unreachable: %s", self.belt.id, self.port, e)
             return False
+
+    def _probe_ota(self) -> None:
+        """Does the firmware update over the air? Its ``OS`` answer (the running image, a
+        trial) or ``ERR 3`` from a firmware without it."""
+        self.ota = parse_os(self.board.exchange(tp.line("OS")))
+
+    def _do_ota(self, name: str, text: str) -> str:
+        """An OTA line to the board verbatim. After OR's OK the board restarts into the new
+        slot: the link is reopened (HELLO, IDLE, OS) when the next line needs it."""
+        if self.ota is None:
+            return tp.line("ERR", tp.E_NOT_ALLOWED, tp.NAMES[tp.E_NOT_ALLOWED], name,
+                           "this board's firmware does not update over the air")
+        reply = self.board.exchange(text)
+        if name == "OR" and reply.startswith("OK"):
+            self.board.close()
+        elif name in ("OS", "OV"):
+            self.ota = parse_os(reply) if name == "OS" else parse_os(
+                self.board.exchange(tp.line("OS")))
+        return reply
 
     def _run(self) -> None:
         next_status = time.monotonic() + STATUS_PERIOD_S
@@ -318,11 +336,11 @@ class BeltAgent:
         if name in UPLOAD and (err := self._upload_check(req, name)) is not None:
             self._refuse("cmd", req.encode(), err)
             return
-        if name in OTA_COMMANDS and self.ota is not None:
-            reply = self.ota.handle(text)
-        elif not self._ensure_board():
+        if not self._ensure_board():
             reply = tp.line("ERR", tp.E_NO_BOARD, tp.NAMES[tp.E_NO_BOARD], name,
                             "the board does not answer")
+        elif name in OTA_COMMANDS:
+            reply = self._do_ota(name, text)
         else:
             reply = self.board.exchange(text)
         ok = reply.startswith("OK")
@@ -359,8 +377,8 @@ class BeltAgent:
                "stale": c.stale, "superseded": c.superseded, "forwarded": c.forwarded,
                "broker_reconnects": max(0, c.broker_reconnects - 1),
                "board_reconnects": max(0, c.board_reconnects - 1), "t": round(time.time(), 3)}
-        if self.ota is not None:
-            doc["image"] = self.ota.running.version
+        if self.ota is not None:  # the running firmware image and how it booted
+            doc["image"], doc["image_boot"] = self.ota["version"], self.ota["boot"]
         return doc
 
     def _publish_status(self) -> None:

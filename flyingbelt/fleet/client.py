@@ -179,12 +179,13 @@ class FleetClient:
         return Result(belt, True, f"verified crc32 {crc:08x}, {shaper.n} taps")
 
     def update_firmware(self, belt: str, image: bytes, version: str, window: int = 8,
-                        timeout_s: float = 5.0) -> Result:
+                        timeout_s: float = 5.0, boot_s: float = 20.0) -> Result:
         """Over the air (firmware/MQTT.md): OB, the chunks with up to ``window`` in flight, OE
-        (the board checks the SHA-256), OR (trial boot), then OV once the trial runs."""
+        (the board checks the SHA-256), OR (the board restarts into the new image, on trial),
+        then, once the trial answers ``OS`` with the new version (within ``boot_s``), OV."""
         from collections import deque
 
-        from flyingbelt.fleet.ota import ota_lines
+        from flyingbelt.fleet.ota import ota_lines, parse_os
 
         def fields(text: str) -> tuple:
             return tuple(text.split("*")[0].split(" "))
@@ -201,8 +202,21 @@ class FleetClient:
                     if reply is None or not reply.startswith("OK"):
                         return Result(belt, False, f"{name}: {reply or 'no ack'}".split("*")[0])
             boot = self.command(belt, "OR", timeout_s=timeout_s, leaf="ota")
-            if not boot.startswith("OK") or "rolled_back" in boot:
-                return Result(belt, False, f"the new image did not start: {boot.split('*')[0]}")
+            if not boot.startswith("OK"):
+                return Result(belt, False, boot.split("*")[0])
+            deadline, seen = time.monotonic() + boot_s, None
+            while time.monotonic() < deadline:  # the board restarts; its agent reconnects
+                with contextlib.suppress(TimeoutError):
+                    seen = parse_os(self.command(belt, "OS", timeout_s=timeout_s, leaf="ota"))
+                if seen is not None:
+                    break
+                time.sleep(0.2)
+            if seen is None:
+                return Result(belt, False, f"the new image did not answer within {boot_s:g} s "
+                                           "(the board rolls it back at its next reset)")
+            if seen["version"] != version or seen["boot"] != "trial":
+                return Result(belt, False, f"the new image did not start: running "
+                                           f"{seen['version']} ({seen['boot']})")
             ok = self.command(belt, "OV", timeout_s=timeout_s, leaf="ota")
         except TimeoutError as e:
             return Result(belt, False, str(e))

@@ -34,7 +34,7 @@ def grid_installation(n_belts: int, directory: Path, port: int, silence_s: float
 class SimFleet:
     def __init__(self, n_belts: int = 3, lockstep: bool = False,
                  directory: str | Path | None = None,
-                 silence_s: float = 2.0, inst: Installation | None = None, ota: bool = False,
+                 silence_s: float = 2.0, inst: Installation | None = None,
                  agents: bool = True, keep_latencies: bool = True,
                  verbose_log: bool = True) -> None:
         self._tmp = None if directory else tempfile.TemporaryDirectory(prefix="fb-fleet-")
@@ -47,7 +47,7 @@ class SimFleet:
             inst = replace(inst, broker=replace(inst.broker, port=port,
                                                 secrets=str(self.dir / "secrets.toml")))
         self.inst = inst
-        self.lockstep, self.ota, self.with_agents = lockstep, ota, agents
+        self.lockstep, self.with_agents = lockstep, agents
         self.keep_latencies = keep_latencies
         self.files: BrokerFiles = write_broker(inst, self.dir / "broker", port,
                                                secrets_file=self.dir / "secrets.toml",
@@ -66,20 +66,28 @@ class SimFleet:
     def make_belt_agent(self, belt: Belt) -> BeltAgent:
         return BeltAgent(belt, self.boards[belt.id].port, self.password(belt.user),
                          self.inst.silence_s, self.inst.broker.root,
-                         ota_dir=self.dir / "ota" / belt.id if self.ota else None,
                          keep_latencies=self.keep_latencies)
 
     def start(self) -> SimFleet:
         self.broker.start()
         for b in self.inst.belts:
             self.boards[b.id] = VirtualBoard(flash=self.dir / f"belt{b.id}.flash",
-                                             lockstep=self.lockstep).start()
+                                             lockstep=self.lockstep,  # a stable port name:
+                                             link=self.dir / f"belt{b.id}.tty").start()
         if self.with_agents:
             self.agent = Agent(self.url, [self.make_belt_agent(b) for b in self.inst.belts])
             self.agent.start()
             if not self.agent.wait_connected(10.0):
                 raise RuntimeError("the agents did not connect to the broker within 10 s")
         return self
+
+    def power_cut(self, belt: str) -> None:
+        """Belt's board loses power (SIGKILL) and comes back on the same port and flash."""
+        board = self.boards[belt]
+        board.proc.kill()
+        board.proc.wait()
+        board.proc = None
+        board.start()
 
     def client(self, user: str = "coordinator") -> FleetClient:
         return FleetClient(self.inst, user, self.password(user), self.url)
