@@ -1,93 +1,121 @@
-"""Firmware over the air (the simulated board-side store): an interrupted or corrupted update
-never leaves the board unbootable, a wrong SHA-256 is refused before anything is bootable, a
-trial boot that is not validated rolls back; and the same lines through an agent."""
+"""Firmware over the air through the fleet: the agent forwards the OTA lines to its board (the
+virtual board runs the firmware's own update path). A forged SHA-256 or a file that is no
+firmware is refused and the board keeps its image; the link cut at many points or the agent
+killed mid-update, then the board power-cut: it boots the image it ran, and the agent's status
+reports it; a complete update then works."""
 
 import hashlib
+import os
+import signal
+import subprocess
+import sys
 
-import pytest
+from waiting import wait_for
 
-from flyingbelt.fleet import topics as tp
-from flyingbelt.fleet.ota import SimulatedOtaStore, make_image, ota_lines
+from flyingbelt.fleet.ota import make_image, ota_lines, parse_os
 from flyingbelt.fleet.sim import SimFleet
+from flyingbelt.params import REPO_ROOT
 
-IMAGE = make_image("2.0.0", bytes(range(256)) * 9)  # 2324 bytes: 37 chunks
-
-
-def send(store, lines):
-    return [store.handle(x) for x in lines]
+IMAGE = make_image("2.0.0", bytes(range(256)) * 9)  # 2624 bytes: 41 chunks
 
 
-def test_update_trial_validate(tmp_path):
-    s = SimulatedOtaStore(tmp_path)
-    assert s.running.version == "factory"
-    replies = send(s, ota_lines(IMAGE, "2.0.0"))
-    assert all(r.startswith("OK") for r in replies), replies
-    assert s.handle(tp.line("OR")).startswith("OK OR 1 2.0.0 trial")
-    assert s.handle(tp.line("OV")).startswith("OK OV 1")
-    assert s.boot().version == "2.0.0"  # validated: survives a reboot
+def fields(text: str) -> tuple:
+    return tuple(text.split("*")[0].split(" "))
 
 
-def test_unvalidated_trial_rolls_back(tmp_path):
-    s = SimulatedOtaStore(tmp_path)
-    send(s, ota_lines(IMAGE, "2.0.0"))
-    s.handle(tp.line("OR"))
-    assert s.running.version == "2.0.0"
-    b = SimulatedOtaStore(tmp_path).running  # power cycle before OV: a new process, same flash
-    assert b.version == "factory" and b.rolled_back
+def image_of(fleet):
+    return fleet.agent.belts[0].status_doc().get("image")
 
 
-def test_wrong_sha_is_refused_and_nothing_is_bootable(tmp_path):
-    s = SimulatedOtaStore(tmp_path)
-    forged = ota_lines(IMAGE, "6.6.6", sha256=hashlib.sha256(b"another image").hexdigest())
-    replies = send(s, forged)
-    assert replies[-1].startswith("ERR 26 SHA OE")
-    assert s.handle(tp.line("OR")).startswith("ERR 27 OTA_STATE OR")
-    assert SimulatedOtaStore(tmp_path).running.version == "factory"
+def board_image(c) -> tuple | None:
+    """The board's own answer through the agent: (running version, how it booted, bytes of an
+    update received), or None while the agent has no board (it reconnects)."""
+    try:
+        st = parse_os(c.command("1", "OS", leaf="ota", timeout_s=3))
+    except TimeoutError:
+        return None
+    return (st["version"], st["boot"], st["received"]) if st else None
 
 
-def test_image_that_does_not_start_rolls_back_at_once(tmp_path):
-    s = SimulatedOtaStore(tmp_path)
-    bad = b"\xde\xad" * 100  # its SHA-256 is right, but it is no firmware
-    send(s, ota_lines(bad, "9.9.9"))
-    assert "rolled_back" in s.handle(tp.line("OR"))
-    assert s.running.version == "factory"
+def test_update_through_the_agent(tmp_path):
+    with SimFleet(1, lockstep=True, directory=tmp_path) as fleet, fleet.client() as c:
+        assert wait_for(lambda: image_of(fleet) is not None, 15)  # the agent opened its board
+        factory = image_of(fleet)
+        assert factory == fleet.agent.belts[0].board_status["fw"]  # the factory image runs
+        forged = ota_lines(IMAGE, "6.6.6", sha256=hashlib.sha256(b"another").hexdigest())
+        replies = [c.command("1", *fields(x), leaf="ota") for x in forged]
+        assert all(r.startswith("OK") for r in replies[:-1])
+        assert replies[-1].startswith("ERR 26 SHA OE")
+        assert c.command("1", "OR", leaf="ota").startswith("ERR 27 OTA_STATE OR")
+        assert image_of(fleet) == factory
 
-
-@pytest.mark.parametrize("cut", [0, 1, 2, 17, 37, 38, 39, 40])
-def test_cut_anywhere_leaves_a_bootable_board(tmp_path, cut):
-    """The link cut after `cut` lines (0: nothing sent; 39: after OE; 40: after OR, before OV),
-    then the board power-cycled, twice."""
-    s = SimulatedOtaStore(tmp_path)
-    lines = [*ota_lines(IMAGE, "2.0.0"), tp.line("OR")]
-    send(s, lines[:cut])
-    for _ in range(2):
-        b = SimulatedOtaStore(tmp_path).running
-        assert b.version in ("factory", "2.0.0")
-    assert b.version == "factory"  # nothing was validated
-    # and a complete update still works afterwards
-    s = SimulatedOtaStore(tmp_path)
-    assert all(r.startswith("OK") for r in send(s, ota_lines(IMAGE, "2.0.0")))
-
-
-def test_killed_mid_chunk_write(tmp_path):
-    """A process killed while writing a chunk: the slot file ends in half a chunk."""
-    s = SimulatedOtaStore(tmp_path)
-    send(s, ota_lines(IMAGE, "2.0.0")[:10])
-    with open(tmp_path / f"slot{s.inactive}.bin", "ab") as f:
-        f.write(b"\x00" * 13)
-    assert SimulatedOtaStore(tmp_path).running.version == "factory"
-
-
-def test_ota_through_the_agent(tmp_path):
-    with SimFleet(1, lockstep=True, directory=tmp_path, ota=True) as fleet, \
-            fleet.client() as c:
-        forged = ota_lines(IMAGE, "6.6.6", sha256="0" * 64)
-        replies = [c.command("1", *x.split("*")[0].split(" "), leaf="ota") for x in forged]
-        assert replies[-1].startswith("ERR 26 SHA")
-        assert fleet.agent.belts[0].status_doc()["image"] == "factory"
         result = c.update_firmware("1", IMAGE, "2.0.0")
         assert result.ok, result.detail
-        assert fleet.agent.belts[0].status_doc()["image"] == "2.0.0"
-        bad = c.update_firmware("1", b"\x00" * 300, "3.0.0")  # no firmware: rolled back
-        assert not bad.ok and "did not start" in bad.detail
-        assert fleet.agent.belts[0].status_doc()["image"] == "2.0.0"
+        assert wait_for(lambda: (c.status["1"].get("image"), c.status["1"].get("image_boot"))
+                        == ("2.0.0", "valid"), 5)
+
+        junk = c.update_firmware("1", b"\x00" * 300, "3.0.0")  # no firmware: refused at once
+        assert not junk.ok and "ESP_ERR_OTA_VALIDATE_FAILED" in junk.detail
+        silent = make_image("4.0.0", b"\x01" * 64, project="someone-else")
+        bad = c.update_firmware("1", silent, "4.0.0", boot_s=2.0)  # boots, never answers
+        assert not bad.ok and "did not answer" in bad.detail
+        for _ in range(2):  # the owner power-cycles it (twice: once may catch the restart)
+            fleet.power_cut("1")
+        assert wait_for(lambda: board_image(c) == ("2.0.0", "rolled_back", "0"), 15)
+        assert image_of(fleet) == "2.0.0"
+
+
+def test_cut_at_many_points_then_power_cut(tmp_path):
+    small = make_image("2.0.0", bytes(range(200)))  # 9 chunks
+    lines = [*ota_lines(small, "2.0.0"), "OR"]
+    with SimFleet(1, lockstep=True, directory=tmp_path) as fleet, fleet.client() as c:
+        assert wait_for(lambda: image_of(fleet) is not None, 15)
+        factory = image_of(fleet)
+        for cut in (1, 5, len(lines) - 2, len(lines) - 1, len(lines)):
+            for text in lines[:cut]:  # the coordinator's link goes after `cut` lines
+                assert c.command("1", *fields(text), leaf="ota").startswith("OK")
+            fleet.power_cut("1")
+            boot = "valid"
+            if cut == len(lines):  # after OR, before OV: the next power-on rolls back
+                fleet.power_cut("1")
+                boot = "rolled_back"
+            assert wait_for(lambda: board_image(c) == (factory, boot, "0"), 15), cut  # noqa: B023
+            assert image_of(fleet) == factory
+        assert c.update_firmware("1", small, "2.0.0").ok
+        assert image_of(fleet) == "2.0.0"
+
+
+def start_agent(fleet, belt):
+    env = {**os.environ, "FLYINGBELT_SECRETS": str(fleet.dir / "secrets.toml"),
+           "PYTHONPATH": str(REPO_ROOT)}
+    return subprocess.Popen(
+        [sys.executable, "-c", "from flyingbelt.cli import main; main()", "agent",
+         "--belt", belt, "--port", fleet.boards[belt].port, "--broker", fleet.url],
+        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def test_agent_killed_mid_update(tmp_path):
+    with SimFleet(1, lockstep=True, directory=tmp_path, agents=False) as fleet, \
+            fleet.client() as c:
+        agent = start_agent(fleet, "1")
+        try:
+            assert wait_for(lambda: "image" in c.status.get("1", {}), 20)
+            factory = c.status["1"]["image"]
+            for text in ota_lines(IMAGE, "2.0.0")[:15]:
+                assert c.command("1", *fields(text), leaf="ota", timeout_s=10).startswith("OK")
+            agent.send_signal(signal.SIGKILL)
+            agent.wait()
+            assert wait_for(lambda: c.status["1"].get("online") is False, 10)
+            agent = start_agent(fleet, "1")  # a new agent: a new session, the half image void
+            assert wait_for(lambda: "image" in c.status["1"], 20)  # online, its board opened
+            assert c.status["1"]["image"] == factory
+            assert c.command("1", *fields(ota_lines(IMAGE, "2.0.0")[15]),
+                             leaf="ota").startswith("ERR 27 OTA_STATE OC no OB")
+            fleet.power_cut("1")
+            assert wait_for(lambda: board_image(c) == (factory, "valid", "0"), 15)
+            result = c.update_firmware("1", IMAGE, "2.0.0", timeout_s=10)
+            assert result.ok, result.detail
+            assert wait_for(lambda: c.status["1"].get("image") == "2.0.0", 5)
+        finally:
+            agent.kill()
+            agent.wait()

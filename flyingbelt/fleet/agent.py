@@ -270,7 +270,12 @@ class BeltAgent:
         if self.ota is None:
             return tp.line("ERR", tp.E_NOT_ALLOWED, tp.NAMES[tp.E_NOT_ALLOWED], name,
                            "this board's firmware does not update over the air")
-        reply = self.board.exchange(text)
+        try:
+            reply = self.board.exchange(text)
+        except DeviceError as e:  # the board went away (a reset, a power cut): say so at once
+            log.warning("belt %s: board lost during %s: %s", self.belt.id, name, e)
+            return tp.line("ERR", tp.E_NO_BOARD, tp.NAMES[tp.E_NO_BOARD], name,
+                           "the board does not answer")
         if name == "OR" and reply.startswith("OK"):
             self.board.close()
         elif name in ("OS", "OV"):
