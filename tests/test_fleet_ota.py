@@ -53,6 +53,8 @@ def test_update_through_the_agent(tmp_path):
         assert result.ok, result.detail
         assert wait_for(lambda: (c.status["1"].get("image"), c.status["1"].get("image_boot"))
                         == ("2.0.0", "valid"), 5)
+        st = c.command("1", "STATUS")  # the restarted board got the agent's settings again
+        assert f"idle_s={fleet.inst.silence_s:.3f}" in st.split()
 
         junk = c.update_firmware("1", b"\x00" * 300, "3.0.0")  # no firmware: refused at once
         assert not junk.ok and "ESP_ERR_OTA_VALIDATE_FAILED" in junk.detail
