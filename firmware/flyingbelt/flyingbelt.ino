@@ -82,6 +82,10 @@ static void restart_if_asked() {
   esp_restart();
 }
 
+#if defined(FB_WIFI) && FB_WIFI
+#include "wifi_transport.h"  // the optional WiFi + MQTT transport (after what it uses)
+#endif
+
 void setup() {
   pinMode(kPinHall, INPUT_PULLUP);
   pinMode(kPinEnable, OUTPUT);
@@ -92,6 +96,9 @@ void setup() {
   prefs.begin("flyingbelt", false);
   controller.attach_ota(&ota_slots);
   controller.boot();
+#if defined(FB_WIFI) && FB_WIFI
+  fb_wifi::setup();
+#endif
   last_tick_us = micros();
 }
 
@@ -103,6 +110,10 @@ void loop() {
     if (n > 0) send_reply(reply, n);
     restart_if_asked();
   }
+#if defined(FB_WIFI) && FB_WIFI
+  fb_wifi::loop();
+  restart_if_asked();
+#endif
   const uint32_t now = micros();
   if (now - last_tick_us >= kTickUs) {  // the 100 Hz update, time passed in
     controller.tick(float(now - last_tick_us) * 1e-6f);

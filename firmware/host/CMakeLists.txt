@@ -49,6 +49,15 @@ foreach(t sketch_tests power_cut_tests ota_tests)
   target_link_libraries(fb_${t} arduino_host fbsketchcore)
 endforeach()
 
+# the sketch with its WiFi + MQTT transport (FB_WIFI=1): stand-ins for WiFi.h and PubSubClient
+# over a fake network, so that CI compiles that build and tests its message handling
+add_library(wifi_host STATIC arduino/wifi_host.cpp)
+target_include_directories(wifi_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/arduino)
+add_executable(fb_wifi_tests wifi_tests.cpp)
+target_compile_definitions(fb_wifi_tests PRIVATE FB_WIFI=1)
+target_include_directories(fb_wifi_tests PRIVATE ${SKETCH} ${CMAKE_CURRENT_SOURCE_DIR}/wifi_secrets)
+target_link_libraries(fb_wifi_tests wifi_host arduino_host fbsketchcore)
+
 # the virtual board as a program on its pty
 add_executable(fb_virtual_board_tests virtual_board_tests.cpp)
 target_link_libraries(fb_virtual_board_tests fbcore)
@@ -64,4 +73,5 @@ endforeach()
 add_test(NAME sketch COMMAND fb_sketch_tests)
 add_test(NAME power_cut COMMAND fb_power_cut_tests)
 add_test(NAME ota COMMAND fb_ota_tests)
+add_test(NAME wifi COMMAND fb_wifi_tests)
 add_test(NAME virtual_board COMMAND fb_virtual_board_tests $<TARGET_FILE:fb_virtual_board>)
