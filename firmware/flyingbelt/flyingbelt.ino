@@ -1,8 +1,11 @@
 // flyingbelt ESP32 sketch: the board layer around the portable core (src/ is ../core).
-// The only file that includes Arduino headers. Libraries: AccelStepper 1.64 (Mike McCauley),
-// Preferences (ESP32 Arduino core 3.x). See the README section "Firmware" to build and flash.
-// The same file runs on the host as the virtual board (firmware/host: stand-ins for these
-// three libraries), so the code that ships is the code that is tested.
+// This file and its headers (esp_ota_slots.h: the OTA slots through ESP-IDF; wifi_transport.h
+// with mqtt_bridge.h: the optional WiFi + MQTT transport, -DFB_WIFI=1) are the only ones that
+// include Arduino and ESP-IDF headers. Libraries: AccelStepper 1.64 (Mike McCauley),
+// Preferences (ESP32 Arduino core 3.x), PubSubClient 2.8 (knolleary, FB_WIFI only). See the
+// README section "Firmware" to build and flash. The same file runs on the host as the virtual
+// board (firmware/host: stand-ins for these libraries), so the code that ships is the code
+// that is tested.
 #include <AccelStepper.h>
 #include <Arduino.h>
 #include <Preferences.h>

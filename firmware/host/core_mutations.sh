@@ -33,13 +33,18 @@ mutations=(
   "UE accepts an incomplete upload#$C/coefficient_store.cpp#  if (received_ != sn_) return refuse(Err::kUploadState, \"UE before all n taps arrived\");#"
   "two slots: always slot A#$C/coefficient_store.cpp#  const int slot = spare != nullptr && slot_ == 0 ? 1 : 0;#  const int slot = 0;"
   "generations compared without wrap#$C/coefficient_store.cpp#return int32_t(a - b) > 0;#return a > b;"
+  "OTA: SHA-256 not compared#$C/ota_session.cpp#  if (memcmp(got, expected_, sizeof got) != 0) {#  if (false) {"
+  "OTA: bootable before the check#$C/ota_session.cpp#  uint8_t got[kSha256Bytes];\n  sha_.finish(got);#  slots_->set_boot();\n  uint8_t got[kSha256Bytes];\n  sha_.finish(got);"
+  "OTA: a gap accepted#$C/ota_session.cpp#  if (offset != received_) {#  if (offset > received_ + 64) {"
+  "OTA: OB during a trial#$C/ota_session.cpp#  if (slots_->boot_state() == OtaBoot::kTrial) return kTrialRunning;  // its#  if (false) return kTrialRunning;  // its"
+  "OTA: SHA-256 with a wrong rotation#$C/sha256_portable.cpp#rotr(w[t - 15], 7)#rotr(w[t - 15], 8)"
 )
 for m in "${mutations[@]}"; do
   IFS='#' read -r name file old new <<<"$m"
   cp "$file" "$file.orig"
   if ! python3 - "$file" "$old" "$new" <<'PY'
 import sys
-p, o, n = sys.argv[1:4]
+p, o, n = (a.replace("\\n", "\n") for a in sys.argv[1:4])
 s = open(p).read()
 if o not in s:
     sys.exit(1)

@@ -4,7 +4,8 @@
 //
 //   fb_virtual_board [--flash FILE] [--link PATH] [--lockstep] [--trace FILE]
 //
-// Its two firmware slots are FILE.ota_0, FILE.ota_1 and FILE.otadata (RAM without --flash); at
+// Its two firmware slots are FILE.ota_0, FILE.ota_1 and FILE.otadata (RAM without --flash,
+// lost at a restart: OR then boots the factory image again); at
 // start the simulated boot loader picks the slot that runs (arduino/ota_board.h: a trial boot,
 // the roll-back of one not validated, an image that does not verify never runs) and the factory
 // image (this firmware's version) goes into ota_0 when nothing was ever flashed. esp_restart()
