@@ -15,6 +15,11 @@
 
 #include "src/ota_slots.h"
 
+// The Arduino core must not validate a new image at start (its default when roll-back is on):
+// the coordinator does, with OV, once this firmware answers; a reset before that rolls back.
+// (Here, not in the .ino: the Arduino builder's generated prototypes would lack the "C".)
+extern "C" bool verifyRollbackLater() { return true; }
+
 class EspOtaSlots : public fb::OtaSlots {
  public:
   int running() override { return index(esp_ota_get_running_partition()); }

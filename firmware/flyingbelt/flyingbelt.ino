@@ -74,10 +74,6 @@ static void send_reply(const char* s, size_t n) {
   }
 }
 
-// The Arduino core must not validate a new image at start (its default): the coordinator does,
-// with OV, once this firmware answers; a reset before that rolls back.
-extern "C" bool verifyRollbackLater() { return true; }
-
 // OR was answered: its reply goes out, then the restart into the new slot (on trial).
 static void restart_if_asked() {
   if (!controller.restart_requested()) return;

@@ -12,6 +12,8 @@
 #pragma once
 #include <PubSubClient.h>
 #include <WiFi.h>
+
+#include <initializer_list>
 #if defined(FB_MQTT_CA_PEM)
 #include <WiFiClientSecure.h>
 #endif

@@ -13,8 +13,8 @@
 // as on a board behind a USB-serial bridge. An image of another project boots but never answers
 // (a firmware that does not speak this protocol), until the next power-on rolls it back.
 //
-// Prints "PORT <pty>" as its first line once it has booted, then runs until killed. --link makes PATH a symlink
-// to the pty (a stable name across restarts). --lockstep advances the clock by one 10 ms tick
+// Prints "PORT <pty>" as its first line once it has booted, then runs until killed. --link
+// makes PATH a symlink to the pty (a stable name across restarts). --lockstep advances the clock by one 10 ms tick
 // per accepted target frame (T) and through homing after HOME, instead of in real time, for
 // fast, deterministic tests. --trace writes "t_s,target_steps,shaped_steps,motor_steps,turns"
 // every tick, steps unwrapped (value + turns·rev), motor_steps where the stage is at the tick's
