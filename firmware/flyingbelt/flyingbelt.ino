@@ -75,14 +75,20 @@ static void send_reply(const char* s, size_t n) {
 }
 
 // OR was answered: its reply goes out, then the restart into the new slot (on trial).
+static void before_restart();  // the WiFi transport's goodbye (below), if it is built in
+
 static void restart_if_asked() {
   if (!controller.restart_requested()) return;
+  before_restart();
   Serial.flush();
   esp_restart();
 }
 
 #if defined(FB_WIFI) && FB_WIFI
 #include "wifi_transport.h"  // the optional WiFi + MQTT transport (after what it uses)
+static void before_restart() { fb_wifi::before_restart(); }
+#else
+static void before_restart() {}
 #endif
 
 void setup() {

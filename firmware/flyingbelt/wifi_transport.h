@@ -82,6 +82,20 @@ bool connect() {
   return true;
 }
 
+// OR was answered: the ack and a retained "restarting" status go out before the restart (a
+// clean disconnect: the broker keeps the status instead of the last will).
+void before_restart() {
+  if (!mqtt.connected()) return;
+  char t[96], doc[160];
+  bridge.topic("status", t, sizeof t);
+  snprintf(doc, sizeof doc, "{\"online\": false, \"belt\": \"%s\", \"reason\": \"restarting\"}",
+           FB_BELT_ID);
+  mqtt.publish(t, doc, true);
+  mqtt.disconnect();
+  net.flush();
+  delay(100);  // lwIP sends what is queued
+}
+
 void setup() {
   WiFi.mode(WIFI_STA);
   WiFi.begin(FB_WIFI_SSID, FB_WIFI_PASSWORD);  // joins in the background

@@ -142,10 +142,50 @@ static void test_targets_and_reconnect() {
   CHECK(controller.frames() == 3);
 }
 
+// An update over WiFi: the ack of OR and a retained "restarting" status go out, then the restart.
+static void test_update_over_wifi() {
+  fresh();
+  const auto img = host_board::make_image("2.0.0", "flyingbelt", std::vector<uint8_t>(200, 7));
+  fb::Sha256 h;
+  h.update(img.data(), img.size());
+  uint8_t d[fb::kSha256Bytes];
+  h.finish(d);
+  char sha[65];
+  fb::sha256_hex(d, sha);
+  std::vector<std::string> lines = {"OB " + std::to_string(img.size()) + " " + sha + " 2.0.0"};
+  for (size_t off = 0; off < img.size(); off += 64) {
+    std::string hex;
+    char b[3];
+    for (size_t i = off; i < off + 64 && i < img.size(); ++i) snprintf(b, 3, "%02x", img[i]), hex += b;
+    lines.push_back("OC " + std::to_string(off) + " " + hex);
+  }
+  lines.push_back("OE");
+  int n = 0;
+  for (const auto& l : lines) {
+    const std::string req = "u:" + std::to_string(++n);
+    CHECK(ack_for("ota", req + " " + harness::with_checksum(l)).rfind(req + " OK " + l.substr(0, 2), 0) == 0);
+  }
+  published().clear();
+  fake_mqtt::deliver(kRoot + "ota", "u:or " + harness::with_checksum("OR"));
+  bool restarted = false;
+  try {
+    loop();
+  } catch (const host_board::Restart&) {
+    restarted = true;
+  }
+  CHECK(restarted);
+  CHECK(published().size() >= 2 && published()[0].payload.rfind("u:or OK OR 1 2.0.0", 0) == 0);
+  CHECK(published().back().topic == kRoot + "status" && published().back().retained &&
+        published().back().payload.find("\"reason\": \"restarting\"") != std::string::npos);
+  CHECK(!fake_mqtt::connected());
+  CHECK(host_board::boot() == 1);  // the trial
+}
+
 int main() {
   test_connect();
   test_same_replies_as_serial();
   test_refusals();
   test_targets_and_reconnect();
+  test_update_over_wifi();
   return harness::finish("wifi");
 }

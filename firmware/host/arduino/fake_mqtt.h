@@ -17,6 +17,7 @@ struct Message {
 void set_wifi(bool connected);
 void set_broker(bool accepts);          // does the next connect() succeed?
 void drop_connection();                  // the broker connection dies
+bool connected();
 void deliver(const std::string& topic, const std::string& payload);  // at the next loop()
 std::vector<Message>& published();
 std::vector<std::pair<std::string, int>>& subscriptions();

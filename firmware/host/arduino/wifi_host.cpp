@@ -24,6 +24,7 @@ namespace fake_mqtt {
 void set_wifi(bool connected) { g.wifi = connected; }
 void set_broker(bool accepts) { g.accepts = accepts; }
 void drop_connection() { g.connected = false; }
+bool connected() { return g.connected; }
 void deliver(const std::string& topic, const std::string& payload) {
   g.inbox.emplace_back(topic, payload);
 }
