@@ -12,6 +12,7 @@ import sys
 
 from waiting import wait_for
 
+from flyingbelt.fleet import agent
 from flyingbelt.fleet.ota import make_image, ota_lines, parse_os
 from flyingbelt.fleet.sim import SimFleet
 from flyingbelt.params import REPO_ROOT
@@ -37,7 +38,7 @@ def board_image(c) -> tuple | None:
     return (st["version"], st["boot"], st["received"]) if st else None
 
 
-def test_update_through_the_agent(tmp_path):
+def test_update_through_the_agent(tmp_path, monkeypatch):
     with SimFleet(1, lockstep=True, directory=tmp_path) as fleet, fleet.client() as c:
         assert wait_for(lambda: image_of(fleet) is not None, 15)  # the agent opened its board
         factory = image_of(fleet)
@@ -49,6 +50,19 @@ def test_update_through_the_agent(tmp_path):
         assert c.command("1", "OR", leaf="ota").startswith("ERR 27 OTA_STATE OR")
         assert image_of(fleet) == factory
 
+        lines = ota_lines(IMAGE, "2.0.0")
+        with fleet.client() as other:  # another requester: refused while c's update is open
+            assert c.command("1", *fields(lines[0]), leaf="ota").startswith("OK OB")
+            assert other.command("1", *fields(lines[0]), leaf="ota").startswith(
+                "ERR 25 UPLOAD_OWNER OB")
+            assert other.command("1", "OA", leaf="ota").startswith("ERR 25")
+            assert other.command("1", "OS", leaf="ota").startswith("OK OS")  # reading is fine
+            assert c.command("1", *fields(lines[1]), leaf="ota").startswith("OK OC 0 64")
+            assert c.command("1", "OA", leaf="ota").startswith("OK OA")
+            assert other.command("1", *fields(lines[0]), leaf="ota").startswith("OK OB")
+        result = c.update_firmware("1", IMAGE, "2.0.0")  # `other` fell silent: its update is
+        assert not result.ok and "ERR 25" in result.detail  # held for 10 s
+        monkeypatch.setattr(agent, "UPLOAD_IDLE_S", 0.0)  # (as if 10 s had passed)
         result = c.update_firmware("1", IMAGE, "2.0.0")
         assert result.ok, result.detail
         assert wait_for(lambda: (c.status["1"].get("image"), c.status["1"].get("image_boot"))

@@ -96,6 +96,7 @@ class BeltAgent:
         self._behind_since: float | None = None
         self._offset = ClockOffset()
         self._upload_owner: tuple[str, float] | None = None
+        self._ota_owner: tuple[str, float] | None = None  # an OTA update in progress: whose
         self._status: dict[str, str] = {}
         self._homed = False
         self._stop = threading.Event()
@@ -264,6 +265,22 @@ class BeltAgent:
         trial) or ``ERR 3`` from a firmware without it."""
         self.ota = parse_os(self.board.exchange(tp.line("OS")))
 
+    def _ota_owner_check(self, req: str, name: str, reply: str | None = None) -> str | None:
+        """One requester's update at a time (as for UB/UC/UE): before forwarding (``reply``
+        None) the refusal for another requester's line; after it, the owner updated."""
+        owner, now = req.rsplit(":", 1)[0], time.monotonic()
+        if reply is None:
+            held = self._ota_owner
+            if name == "OS" or held is None or held[0] == owner or now - held[1] > UPLOAD_IDLE_S:
+                return None
+            return tp.line("ERR", tp.E_BUSY_UPLOAD, tp.NAMES[tp.E_BUSY_UPLOAD], name,
+                           "another requester's update is open")
+        if name in ("OB", "OC", "OE") and reply.startswith("OK"):
+            self._ota_owner = (owner, now)
+        elif name in ("OA", "OR", "OV", "OB"):  # (the check let it through: it is the owner's)
+            self._ota_owner = None
+        return None
+
     def _do_ota(self, name: str, text: str) -> str:
         """An OTA line to the board verbatim. After OR's OK the board restarts into the new
         slot: the link is reopened (HELLO, IDLE, OS) when the next line needs it."""
@@ -345,7 +362,10 @@ class BeltAgent:
             reply = tp.line("ERR", tp.E_NO_BOARD, tp.NAMES[tp.E_NO_BOARD], name,
                             "the board does not answer")
         elif name in OTA_COMMANDS:
-            reply = self._do_ota(name, text)
+            refusal = self._ota_owner_check(req, name)
+            reply = refusal or self._do_ota(name, text)
+            if refusal is None:
+                self._ota_owner_check(req, name, reply)
         else:
             reply = self.board.exchange(text)
         ok = reply.startswith("OK")
