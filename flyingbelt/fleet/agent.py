@@ -289,15 +289,14 @@ class BeltAgent:
                            "this board's firmware does not update over the air")
         try:
             reply = self.board.exchange(text)
+            if name == "OR" and reply.startswith("OK"):
+                self.board.close()
+            elif name in ("OS", "OV"):  # the image and how it booted, for the status
+                self.ota = parse_os(reply if name == "OS" else self.board.exchange(tp.line("OS")))
         except DeviceError as e:  # the board went away (a reset, a power cut): say so at once
             log.warning("belt %s: board lost during %s: %s", self.belt.id, name, e)
             return tp.line("ERR", tp.E_NO_BOARD, tp.NAMES[tp.E_NO_BOARD], name,
                            "the board does not answer")
-        if name == "OR" and reply.startswith("OK"):
-            self.board.close()
-        elif name in ("OS", "OV"):
-            self.ota = parse_os(reply) if name == "OS" else parse_os(
-                self.board.exchange(tp.line("OS")))
         return reply
 
     def _run(self) -> None:

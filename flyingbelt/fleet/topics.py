@@ -8,7 +8,7 @@ topic     QoS    direction  payload
 target    0      → belt     ``<t_us> T <seq> <deg>*HH`` (sender's clock, µs)
 cmd       1      → belt     ``<req> <line>``: HOME, STOP, IDLE, LIMITS, UB, UC, UE, STATUS
 ack       1      belt →     ``<req> <reply line>`` (the board's, or the agent's refusal)
-ota       1      → belt     ``<req> OB|OC|OE|OA|OR|OV ...`` (firmware, ``fleet.ota``)
+ota       1      → belt     ``<req> OB|OC|OE|OA|OR|OV|OS ...`` (firmware update, ``fleet.ota``)
 status    1, r   belt →     JSON; the last will ``{"online": false, ...}``
 ========  =====  =========  =========================================================
 
@@ -30,7 +30,8 @@ MQTT_COMMANDS = ("HOME", "STOP", "IDLE", "LIMITS", "UB", "UC", "UE", "STATUS")
 _TOKEN = re.compile(r"[A-Za-z0-9._:-]{1,40}")
 _BELT_ID = re.compile(r"[A-Za-z0-9_-]{1,32}")
 
-# refusals by the MQTT layer (the board's own codes 1-11 are in firmware/PROTOCOL.md)
+# refusals by the MQTT layer (the board's own codes 1-11 are in firmware/PROTOCOL.md); 26 and
+# 27 are the board's refusals of the OTA lines
 E_PAYLOAD, E_TOO_BIG, E_NOT_ALLOWED, E_NO_BOARD, E_STALE, E_BUSY_UPLOAD = 20, 21, 22, 23, 24, 25
 E_SHA, E_OTA_STATE = 26, 27
 NAMES = {E_PAYLOAD: "PAYLOAD", E_TOO_BIG: "TOO_BIG", E_NOT_ALLOWED: "NOT_ALLOWED",
