@@ -132,13 +132,21 @@ static bool send_all(const std::vector<std::string>& lines) {
   return true;
 }
 
+static std::vector<uint8_t> slot_bytes(SimDisk& disk, int k) {
+  std::vector<uint8_t> b;
+  disk.read(kPrefix + (k == 0 ? ".ota_0" : ".ota_1"), &b);
+  return b;
+}
+
 static void test_update_and_roll_back() {
   SimDisk disk = factory_disk();
   CHECK(power_on() == 0);
+  const auto running = slot_bytes(disk, 0);
   CHECK(os_fields()["version"] == kOld && os_fields()["boot"] == "valid");
   const auto img = image(kNew);
   CHECK(send_all(ota_lines(img, kNew, sha_of(img))));
   CHECK(host_board::ota_state(1) == ESP_OTA_IMG_UNDEFINED);  // OE alone makes nothing bootable
+  CHECK(slot_bytes(disk, 0) == running && slot_bytes(disk, 1) == img);  // only the other slot
   const std::string r = send("OR");
   CHECK(ok(r, "OR 1 2.0.0") && restarted);
   CHECK(os_fields()["version"] == kNew && os_fields()["boot"] == "trial");
@@ -225,6 +233,7 @@ static void test_corrupted_image() {
   }
   printf("corrupted images: %d of %d refused by their SHA-256 at OE\n", refused, tried);
   CHECK(refused == tried && tried > 20);
+  CHECK(slot_bytes(disk, 0) == image(kOld));  // the running slot untouched throughout
   CHECK(power_on() == 0 && os_fields()["version"] == kOld);
 }
 
