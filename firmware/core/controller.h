@@ -82,6 +82,8 @@ class Controller {
   // Over-the-air update (ota_session.h): without slots the OTA lines are refused.
   void attach_ota(OtaSlots* slots) { ota_.attach(slots); }
   bool restart_requested() const { return ota_.restart_requested(); }  // after OR's reply
+  // The stage stands still: STOPPED or IDLE, no speed, the shaper settled (ota_commands.cpp).
+  bool at_rest() const;
 
  private:
   struct Command;

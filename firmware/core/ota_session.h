@@ -7,6 +7,7 @@
 //   OE                            every byte in: SHA-256 of what was written == the announced
 //                                 one, BEFORE anything may boot it; else the slot is dropped
 //   OR                            boot the verified slot next, on trial; the board restarts
+//                                 (the Controller refuses it while the stage moves)
 //   OV                            the trial answers: make it permanent
 //   OA                            drop the update in progress
 //   OS                            slot, version, valid|trial|rolled_back, bytes received

@@ -54,7 +54,12 @@ class EspOtaSlots : public fb::OtaSlots {
     abort();
     target_ = esp_ota_get_next_update_partition(nullptr);
     if (target_ == nullptr) return "no OTA slot in this partition table";
-    if (const char* e = check("esp_ota_begin", esp_ota_begin(target_, size, &handle_))) return e;
+    // sequential writes: each sector is erased as the image reaches it (~45 ms each), instead
+    // of the whole slot at once (seconds, with the stage's loop standing still)
+    (void)size;  // (bounded by capacity() in the core)
+    if (const char* e = check("esp_ota_begin",
+                              esp_ota_begin(target_, OTA_WITH_SEQUENTIAL_WRITES, &handle_)))
+      return e;
     open_ = true;
     return nullptr;
   }

@@ -59,13 +59,6 @@ void on_message(char* topic, uint8_t* payload, unsigned int length) {
   status_due = strstr(topic, "/target") == nullptr;  // after each command
 }
 
-bool at_rest() {
-  const fb::State s = controller.state();
-  const float left = controller.shaped_steps() - float(controller.target_steps());
-  return (s == fb::State::kStopped || s == fb::State::kIdle) && controller.follower().v == 0.0f &&
-         left > -0.5f && left < 0.5f;  // and the shaper has settled: nothing more to move
-}
-
 bool connect() {
   char will_topic[96], will[160], t[96];
   bridge.topic("status", will_topic, sizeof will_topic);
@@ -113,7 +106,7 @@ void setup() {
 void loop() {
   const uint32_t now = millis();
   if (!mqtt.connected()) {
-    if (WiFi.status() != WL_CONNECTED || !at_rest() || now - last_try_ms < kRetryMs) return;
+    if (WiFi.status() != WL_CONNECTED || !controller.at_rest() || now - last_try_ms < kRetryMs) return;
     last_try_ms = now;
     if (!connect()) return;
   }

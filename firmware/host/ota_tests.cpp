@@ -147,6 +147,10 @@ static void test_update_and_roll_back() {
   CHECK(send_all(ota_lines(img, kNew, sha_of(img))));
   CHECK(host_board::ota_state(1) == ESP_OTA_IMG_UNDEFINED);  // OE alone makes nothing bootable
   CHECK(slot_bytes(disk, 0) == running && slot_bytes(disk, 1) == img);  // only the other slot
+  CHECK(ok(send("HOME"), "HOME") && controller.state() == fb::State::kHoming);
+  CHECK(send("OR").rfind("ERR 10 BUSY OR the stage is moving", 0) == 0 && !restarted);
+  CHECK(ok(send("STOP"), "STOP"));
+  harness::run_for_us(300000);  // it brakes to a stand
   const std::string r = send("OR");
   CHECK(ok(r, "OR 1 2.0.0") && restarted);
   CHECK(os_fields()["version"] == kNew && os_fields()["boot"] == "trial");
