@@ -23,7 +23,7 @@ class Sha256 {
   ~Sha256();
   Sha256(const Sha256&) = delete;
   Sha256& operator=(const Sha256&) = delete;
-  void reset();                                // start a new digest
+  void reset();                                // start a new digest (before the first update)
   void update(const uint8_t* data, size_t n);  // the next n bytes
   void finish(uint8_t out[kSha256Bytes]);      // the digest; reset() before the next one
 
