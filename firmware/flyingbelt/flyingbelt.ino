@@ -1,12 +1,16 @@
 // flyingbelt ESP32 sketch: the board layer around the portable core (src/ is ../core).
-// The only file that includes Arduino headers. Libraries: AccelStepper 1.64 (Mike McCauley),
-// Preferences (ESP32 Arduino core 3.x). See the README section "Firmware" to build and flash.
-// The same file runs on the host as the virtual board (firmware/host: stand-ins for these
-// three libraries), so the code that ships is the code that is tested.
+// This file and its headers (esp_ota_slots.h: the OTA slots through ESP-IDF; wifi_transport.h
+// with mqtt_bridge.h: the optional WiFi + MQTT transport, -DFB_WIFI=1) are the only ones that
+// include Arduino and ESP-IDF headers. Libraries: AccelStepper 1.64 (Mike McCauley),
+// Preferences (ESP32 Arduino core 3.x), PubSubClient 2.8 (knolleary, FB_WIFI only). See the
+// README section "Firmware" to build and flash. The same file runs on the host as the virtual
+// board (firmware/host: stand-ins for these libraries), so the code that ships is the code
+// that is tested.
 #include <AccelStepper.h>
 #include <Arduino.h>
 #include <Preferences.h>
 
+#include "esp_ota_slots.h"  // over-the-air update: ESP-IDF's esp_ota_* (two slots, roll-back)
 #include "src/fb_core.h"
 
 // ---- pins (EasyDriver / A3967) ------------------------------------------------------------
@@ -54,6 +58,7 @@ class NvsFlash : public fb::Flash {
 BoardStepper stepper;
 NvsFlash flash;
 fb::Controller controller(&stepper, &flash);
+EspOtaSlots ota_slots;
 char reply[512];           // the latest reply (the virtual board reads it in lockstep)
 uint32_t replies = 0;      // replies made, sent or dropped
 uint32_t last_tick_us = 0;
@@ -69,6 +74,23 @@ static void send_reply(const char* s, size_t n) {
   }
 }
 
+// OR was answered: its reply goes out, then the restart into the new slot (on trial).
+static void before_restart();  // the WiFi transport's goodbye (below), if it is built in
+
+static void restart_if_asked() {
+  if (!controller.restart_requested()) return;
+  before_restart();
+  Serial.flush();
+  esp_restart();
+}
+
+#if defined(FB_WIFI) && FB_WIFI
+#include "wifi_transport.h"  // the optional WiFi + MQTT transport (after what it uses)
+static void before_restart() { fb_wifi::before_restart(); }
+#else
+static void before_restart() {}
+#endif
+
 void setup() {
   pinMode(kPinHall, INPUT_PULLUP);
   pinMode(kPinEnable, OUTPUT);
@@ -77,7 +99,11 @@ void setup() {
   Serial.setTxBufferSize(kTxRing);  // before begin(), as the ESP32 core requires
   Serial.begin(115200);
   prefs.begin("flyingbelt", false);
+  controller.attach_ota(&ota_slots);
   controller.boot();
+#if defined(FB_WIFI) && FB_WIFI
+  fb_wifi::setup();
+#endif
   last_tick_us = micros();
 }
 
@@ -87,7 +113,12 @@ void loop() {
   for (int k = 0; k < kBytesPerLoop && Serial.available() > 0; ++k) {
     const size_t n = controller.feed(char(Serial.read()), reply, sizeof reply);
     if (n > 0) send_reply(reply, n);
+    restart_if_asked();
   }
+#if defined(FB_WIFI) && FB_WIFI
+  fb_wifi::loop();
+  restart_if_asked();
+#endif
   const uint32_t now = micros();
   if (now - last_tick_us >= kTickUs) {  // the 100 Hz update, time passed in
     controller.tick(float(now - last_tick_us) * 1e-6f);

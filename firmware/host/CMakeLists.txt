@@ -32,10 +32,10 @@ target_include_directories(fbsketchcore PUBLIC ${SKETCH}/src)
 # board behind them (clock, UART, pins, stage, flash files written the careful way)
 add_library(arduino_host STATIC arduino/clock_and_pins.cpp arduino/hardware_serial.cpp
             arduino/accelstepper_host.cpp
-            arduino/preferences_host.cpp)
+            arduino/preferences_host.cpp arduino/esp_ota_host.cpp)
 target_include_directories(arduino_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/arduino
                            ${CMAKE_CURRENT_SOURCE_DIR} ${SKETCH}/src)
-target_link_libraries(arduino_host PUBLIC hostfiles)
+target_link_libraries(arduino_host PUBLIC hostfiles fbsketchcore)
 # the real flyingbelt.ino, compiled as C++ (sketch.cpp includes it)
 add_library(sketch STATIC sketch.cpp)
 target_include_directories(sketch PRIVATE ${SKETCH})
@@ -43,11 +43,20 @@ target_link_libraries(sketch PUBLIC arduino_host fbsketchcore)
 add_executable(fb_virtual_board virtual_board.cpp)
 target_link_libraries(fb_virtual_board sketch)
 # tests that run the sketch's own setup()/loop() (each includes flyingbelt.ino itself)
-foreach(t sketch_tests power_cut_tests)
+foreach(t sketch_tests power_cut_tests ota_tests)
   add_executable(fb_${t} ${t}.cpp)
   target_include_directories(fb_${t} PRIVATE ${SKETCH})
   target_link_libraries(fb_${t} arduino_host fbsketchcore)
 endforeach()
+
+# the sketch with its WiFi + MQTT transport (FB_WIFI=1): stand-ins for WiFi.h and PubSubClient
+# over a fake network, so that CI compiles that build and tests its message handling
+add_library(wifi_host STATIC arduino/wifi_host.cpp)
+target_include_directories(wifi_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/arduino)
+add_executable(fb_wifi_tests wifi_tests.cpp)
+target_compile_definitions(fb_wifi_tests PRIVATE FB_WIFI=1)
+target_include_directories(fb_wifi_tests PRIVATE ${SKETCH} ${CMAKE_CURRENT_SOURCE_DIR}/wifi_secrets)
+target_link_libraries(fb_wifi_tests wifi_host arduino_host fbsketchcore)
 
 # the virtual board as a program on its pty
 add_executable(fb_virtual_board_tests virtual_board_tests.cpp)
@@ -63,4 +72,6 @@ foreach(t link store turns router)
 endforeach()
 add_test(NAME sketch COMMAND fb_sketch_tests)
 add_test(NAME power_cut COMMAND fb_power_cut_tests)
+add_test(NAME ota COMMAND fb_ota_tests)
+add_test(NAME wifi COMMAND fb_wifi_tests)
 add_test(NAME virtual_board COMMAND fb_virtual_board_tests $<TARGET_FILE:fb_virtual_board>)
