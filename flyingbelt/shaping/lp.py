@@ -128,6 +128,34 @@ def _solve_on(As: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.linalg.lstsq(As, b, rcond=None)[0]
 
 
+def last_tap_needed(A: np.ndarray, b: np.ndarray, taps: np.ndarray) -> bool:
+    """True if the vertex ``taps`` proves that no h ≥ 0 with A h = b ends before its last
+    nonzero tap L − 1 (False: not proven, ask HiGHS).
+
+    Its basis B = A[:, support] (m columns, a nondegenerate vertex) gives the row
+    y = B⁻ᵀ e_L of the basis inverse that the dual simplex would pivot on: yᵀA_j = 0 on the
+    other basic columns and yᵀb = h_{L−1} > 0. Then, as for HiGHS's Farkas ray in
+    ``WorkingSetLP``, any h ≥ 0 on the columns j < L − 1 has (Σh = 1, the DC row)
+    yᵀb = Σ_j (yᵀA_j) h_j ≤ max_j yᵀA_j, so max_j yᵀA_j < yᵀb rules them all out. This is
+    the proof HiGHS would find in no iterations from this basis, without a solver run (its
+    fixed cost is most of a small LP's time); ours because it reuses our vertex."""
+    m = A.shape[0]
+    end = length_of(taps)
+    support = np.flatnonzero(taps[:end] > 0)
+    if support.size != m or taps[end - 1] < 1e-9 or end < 2:
+        return False  # degenerate or a tiny last tap: not decided here
+    e = np.zeros(m)
+    e[-1] = 1.0
+    try:
+        y = np.linalg.solve(A[:, support].T, e)
+    except np.linalg.LinAlgError:
+        return False
+    yb = float(b @ y)
+    # margin: HiGHS's certificate tolerance, and the dot products' rounding (|A_ij| <= 1)
+    margin = max(1e-9 * abs(yb), 1e-13 * float(np.abs(y).sum()))
+    return yb > margin and float(np.max(y @ A[:, :end - 1])) < yb - margin
+
+
 def length_of(h: np.ndarray) -> int:
     """1 + the index of the last nonzero tap."""
     return int(np.flatnonzero(h > 0)[-1]) + 1
@@ -266,6 +294,8 @@ def shortest(lp: WorkingSetLP) -> tuple[int, np.ndarray] | None:
         return None
     end = length_of(best)
     while end > 1:  # prove that one tap fewer is infeasible
+        if last_tap_needed(lp.A, lp.b, best):
+            break
         decided, h = lp.solve(end - 1)
         if not decided:
             return coarse_to_fine(ColumnLP(lp.A, lp.b, lp.c))
