@@ -21,6 +21,7 @@ from flyingbelt.shaping.synthesis import (
     h2_optimal,
     time_optimal,
 )
+from flyingbelt.shaping.threads import one_blas_thread
 
 __all__ = ["PAPER_OMEGAS", "InfeasibleShaperError", "Shaper", "ShaperStream", "ShaperWarning",
            "classic_shaper", "default_shaper", "design", "design_over_bands",
@@ -104,6 +105,11 @@ def design(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
     if use_bands:
         return design_over_bands(modes, ts_s, s_f, max_taps=max_taps)
     check_separation(modes)
+    with one_blas_thread():
+        return _design(modes, ts_s, s_f, max_taps)
+
+
+def _design(modes: ModalSet, ts_s: float, s_f: float, max_taps: int) -> Shaper:
     n_min, to_taps = time_optimal(modes, ts_s, max_taps)
     n = smoothed_length(n_min, s_f)
     if n > max_taps:
@@ -116,7 +122,7 @@ def design(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
         taps = np.concatenate([to_taps, np.zeros(n - n_min)])
         warnings.warn(ShaperWarning(
             f"the H2 QP at n = {n} taps did not converge; using the time-optimal shaper "
-            "(raise s_f for a smoother one)"), stacklevel=2)
+            "(raise s_f for a smoother one)"), stacklevel=3)
     return Shaper(taps, ts_s, modes, "h2", float(s_f), n_min)
 
 

@@ -45,18 +45,29 @@ def mode_rows(mode: Mode, t_s: np.ndarray) -> np.ndarray:
     return np.array(rows)
 
 
+def condition_rows(modes: ModalSet, n: int, ts_s: float) -> np.ndarray:
+    """Every mode's ``mode_rows`` over n taps, unscaled: the first k columns of the rows for
+    n taps are the rows for k taps (``equality_from_rows`` takes a prefix)."""
+    t = np.arange(n) * ts_s
+    return np.concatenate([mode_rows(m, t) for m in modes])
+
+
 def equality_system(modes: ModalSet, n: int, ts_s: float, rank_tol: float = 1e-10
                     ) -> tuple[np.ndarray, np.ndarray]:
     """A_eq h = b_eq for an n-tap shaper: every mode's rows (independent ones only, each scaled
     to unit norm) and unity DC gain Σh = 1 as the last row."""
-    t = np.arange(n) * ts_s
-    rows = np.concatenate([mode_rows(m, t) for m in modes])
+    return equality_from_rows(condition_rows(modes, n, ts_s), rank_tol)
+
+
+def equality_from_rows(rows: np.ndarray, rank_tol: float = 1e-10
+                       ) -> tuple[np.ndarray, np.ndarray]:
+    """``equality_system`` from the condition rows over n = rows.shape[1] taps."""
+    n = rows.shape[1]
     norms = np.sqrt(np.add.reduce(rows * rows, axis=1))  # np.linalg.norm's own formula
     nonzero = norms > 0
     rows = (rows if nonzero.all() else rows[nonzero]) / norms[nonzero, None]
     # rank-revealing QR on the rows: keep a maximal independent subset
-    R, piv = sla.qr(rows.T, mode="r", pivoting=True, check_finite=False)
-    d = np.abs(np.diag(R))
+    d, piv = _pivoted_qr_diagonal(rows.T)
     keep = np.sort(piv[: int(np.sum(d > rank_tol * d[0]))])
     A = np.empty((keep.size + 1, n))
     A[:-1] = rows[keep]
@@ -64,6 +75,17 @@ def equality_system(modes: ModalSet, n: int, ts_s: float, rank_tol: float = 1e-1
     b = np.zeros(A.shape[0])
     b[-1] = 1.0 / np.sqrt(n)
     return A, b
+
+
+def _pivoted_qr_diagonal(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """|diag R| and the column pivots of a = Q R P (LAPACK's dgeqp3, as
+    ``scipy.linalg.qr(a, mode="r", pivoting=True)`` computes them — called directly: the
+    wrapper's workspace query and checks cost more than the QR of a thin matrix)."""
+    k = a.shape[1]
+    qr, jpvt, _, _, info = sla.lapack.dgeqp3(a, lwork=2 * k + (k + 1) * 64)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"dgeqp3 failed (info = {info})")
+    return np.abs(np.diagonal(qr)), jpvt - 1
 
 
 def sensitivity(taps: np.ndarray, ts_s: float, omega, xi) -> np.ndarray:

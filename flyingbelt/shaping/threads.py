@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import threading
+from collections.abc import Iterator
 
 from threadpoolctl import ThreadpoolController
 
@@ -16,6 +18,21 @@ def _controller() -> ThreadpoolController:
     return ThreadpoolController()
 
 
-def one_blas_thread() -> contextlib.AbstractContextManager:
-    """A context in which numpy's and scipy's BLAS/LAPACK run on one thread."""
-    return _controller().limit(limits=1, user_api="blas")
+_DEPTH = threading.local()
+
+
+@contextlib.contextmanager
+def one_blas_thread() -> Iterator[None]:
+    """A context in which numpy's and scipy's BLAS/LAPACK run on one thread. Nested uses
+    (``design`` around ``time_optimal`` and ``h2_optimal``) limit the threads once: each
+    limit and restore costs tens of µs, a fair part of a 10 ms-grid design."""
+    depth = getattr(_DEPTH, "n", 0)
+    _DEPTH.n = depth + 1
+    try:
+        if depth:
+            yield
+        else:
+            with _controller().limit(limits=1, user_api="blas"):
+                yield
+    finally:
+        _DEPTH.n = depth
