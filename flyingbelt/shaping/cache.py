@@ -12,6 +12,7 @@ import functools
 import threading
 from collections import OrderedDict
 
+import highspy
 import numpy as np
 
 from flyingbelt.modes import ModalSet
@@ -53,6 +54,9 @@ def equality(modes: ModalSet, n: int, ts_s: float) -> tuple[np.ndarray, np.ndarr
 _LPS: OrderedDict[tuple, WorkingSetLP] = OrderedDict()
 #: One design at a time uses a cached LP (a HiGHS model is not thread-safe).
 LP_LOCK = threading.Lock()
+#: HiGHS instances of forgotten LPs, for the next new LP (a new model replaces theirs).
+_SPARE_HIGHS: list[highspy.Highs] = []
+MAX_SPARE = 2
 
 
 def n_min_lp(modes: ModalSet, ts_s: float, n_cols: int) -> WorkingSetLP:
@@ -61,17 +65,25 @@ def n_min_lp(modes: ModalSet, ts_s: float, n_cols: int) -> WorkingSetLP:
     key = (modes, float(ts_s), int(n_cols))
     lp = _LPS.get(key)
     if lp is None:
-        lp = _LPS[key] = working_set_lp(*equality(modes, n_cols, ts_s))
+        spare = _SPARE_HIGHS.pop() if _SPARE_HIGHS else None
+        lp = _LPS[key] = working_set_lp(*equality(modes, n_cols, ts_s), spare)
         while len(_LPS) > MAX_ENTRIES:
-            _LPS.popitem(last=False)
+            _forget(_LPS.popitem(last=False)[1])
     _LPS.move_to_end(key)
     return lp
 
 
+def _forget(lp: WorkingSetLP) -> None:
+    if len(_SPARE_HIGHS) < MAX_SPARE:
+        _SPARE_HIGHS.append(lp.h)
+
+
 def clear() -> None:
-    """Forget everything cached (the next design starts cold)."""
+    """Forget everything cached (the next design starts cold; only the HiGHS instances are
+    kept, for the next new models)."""
     equality.cache_clear()
     with _ROWS_LOCK:
         _ROWS.clear()
     with LP_LOCK:
-        _LPS.clear()
+        while _LPS:
+            _forget(_LPS.popitem()[1])

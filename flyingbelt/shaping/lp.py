@@ -24,6 +24,8 @@ import numpy as np
 FEASIBILITY_TOL = 1e-9  # on the unit-norm constraint rows
 #: The coarsest subgrid has at least this many columns (fewer would rarely be feasible).
 COARSE_COLUMNS = 64
+#: A vertex's support brings at most this many taps around each of its columns per round.
+NEAR_OFFSETS = 17
 
 
 @contextlib.contextmanager
@@ -172,7 +174,8 @@ class WorkingSetLP:
     with Σh = 1 (the DC row), bᵀy = Σ_j (A_jᵀy) h_j ≤ max_j A_jᵀy for any h ≥ 0.
     """
 
-    def __init__(self, A: np.ndarray, b: np.ndarray, cost: np.ndarray, cols: np.ndarray) -> None:
+    def __init__(self, A: np.ndarray, b: np.ndarray, cost: np.ndarray, cols: np.ndarray,
+                 highs: highspy.Highs | None = None) -> None:
         self.A, self.b, self.c = A, b, np.asarray(cost, float)
         m = A.shape[0]
         self.cols = np.asarray(cols, np.int64)
@@ -182,7 +185,9 @@ class WorkingSetLP:
         # column starts and row indices of dense columns (sliced for any number of them)
         self.starts = np.arange(0, m * A.shape[1], m, dtype=np.int32)
         self.rows = np.tile(np.arange(m, dtype=np.int32), A.shape[1])
-        self.h = new_highs()
+        # ``highs``: an instance of an LP no longer needed (``passModel`` replaces its model,
+        # basis and solution; constructing one costs as much as a small LP's run)
+        self.h = new_highs() if highs is None else highs
         # primal simplex: joining columns keep the basis primal feasible, so it goes straight on
         self.h.setOptionValue("simplex_strategy", 4)
         n = self.cols.size
@@ -206,10 +211,11 @@ class WorkingSetLP:
 
     def _near_support(self, x: np.ndarray, end: int) -> np.ndarray:
         """Columns near the support of the vertex ``x`` (the model's columns), not yet in the
-        model: every (radius/2)-th tap within ``radius`` of it (where the next finer grid's
-        optimum lies); halves the radius."""
+        model: every step-th tap within ``radius`` of it (where the finer grid's optimum
+        lies), at most ``NEAR_OFFSETS`` per support column; the radius becomes step − 1.
+        (Every tap at once on a 10 ms grid: each HiGHS run has a fixed cost.)"""
         support = self.cols[x > 0]
-        step = max(1, (self.radius + 1) // 2)
+        step = max(1, -(-(2 * self.radius + 1) // NEAR_OFFSETS))
         offsets = np.arange(-self.radius, self.radius + 1)
         offsets = offsets[offsets % step == 0]
         near = (support[:, None] + offsets).ravel()
@@ -268,12 +274,14 @@ class WorkingSetLP:
         return False, None
 
 
-def working_set_lp(A: np.ndarray, b: np.ndarray) -> WorkingSetLP:
+def working_set_lp(A: np.ndarray, b: np.ndarray, highs: highspy.Highs | None = None
+                   ) -> WorkingSetLP:
     """The earliest-mass LP (cost i/N on tap i) over A's N columns, starting from every k-th
-    column (about ``COARSE_COLUMNS`` of them) and their neighbourhoods as they are needed."""
+    column (about ``COARSE_COLUMNS`` of them) and their neighbourhoods as they are needed;
+    on ``highs`` if given (see ``WorkingSetLP``)."""
     n_cols = A.shape[1]
     k = max(1, n_cols // COARSE_COLUMNS)
-    lp = WorkingSetLP(A, b, np.arange(n_cols) / n_cols, np.arange(0, n_cols, k))
+    lp = WorkingSetLP(A, b, np.arange(n_cols) / n_cols, np.arange(0, n_cols, k), highs)
     lp.radius = k - 1
     return lp
 
