@@ -4,9 +4,10 @@ min Σ i·h_i (the earliest mass) s.t. A h = b, h ≥ 0 over N ≥ n_min taps, b
 (``WorkingSetLP``): HiGHS holds a working set of columns, every k-th tap at first (a coarse
 grid); the neighbourhood of each vertex's support joins on ever finer subgrids, then any
 column whose reduced cost is negative, until none is. The vertex's last nonzero is a candidate
-length L (the earliest-mass vertex almost always ends at n_min); L − 1 is then solved and found
-infeasible — HiGHS's Farkas ray, checked against all columns, is the proof — or feasible with a
-shorter vertex, and so on (``shortest``). A design costs a handful of warm-started solves.
+length L (the earliest-mass vertex almost always ends at n_min); L − 1 is then proven
+infeasible — by a Farkas certificate read off the vertex's basis (``last_tap_needed``), else by
+solving L − 1 (HiGHS's Farkas ray, checked against all columns) — or found feasible with a
+shorter vertex, and so on (``shortest``). A design costs two or three warm-started HiGHS runs.
 
 ``ColumnLP`` holds all columns (lengths set by column bounds): the independent check of the
 tests and the fallback (``coarse_to_fine``) if HiGHS ever leaves a working set undecided.

@@ -3,11 +3,12 @@
 1. The time-optimal length n_min: the smallest n for which {h ≥ 0, A_eq h = b_eq} is feasible.
    The earliest-mass vertex (min Σ i·h_i) over a length that is usually feasible, by column
    generation on **one** HiGHS model from a coarse subgrid (``flyingbelt.shaping.lp``), ends at
-   n_min; the LP at one tap fewer is then found infeasible (the proof, by HiGHS's Farkas ray
-   checked on all columns; feasibility is monotone in n: a feasible shaper padded with a zero
-   stays feasible). A provable lower bound (a nonnegative shaper that zeroes a mode to order r
-   lasts at least (r + 1) half damped periods) is checked against the result. Our tests also
-   check n_min − 1 independently.
+   n_min; the LP at one tap fewer is then found infeasible (the proof: a Farkas certificate
+   read off the vertex's basis, or else HiGHS's Farkas ray, checked on all columns;
+   feasibility is monotone in n: a feasible shaper padded with a zero stays feasible). A
+   provable lower bound (a nonnegative shaper that zeroes a mode to order r lasts at least
+   (r + 1) half damped periods) is checked against the result. Our tests also check n_min − 1
+   independently.
 2. The H2-optimal shaper-smoother: n = n_min + round(s_f·n_min), min hᵀh under the same
    constraints. The problem has only a handful of equality rows m, so we solve its dual exactly:
    h(μ) = max(0, A_eqᵀμ) and A_eq h(μ) = b_eq, a piecewise-linear system in m unknowns, by a
