@@ -4,6 +4,7 @@ vertices that are not the shortest), the condition rows as prefixes of longer on
 pivoted QR called directly, one BLAS-thread limit per design, reused HiGHS instances."""
 
 import itertools
+import threading
 
 import numpy as np
 import pytest
@@ -112,6 +113,26 @@ def test_nested_blas_limits_hold_until_the_outer_one_ends():
         assert _blas_threads() == {1}  # the inner exit keeps the outer's limit
     with one_blas_thread():
         assert _blas_threads() == {1}
+
+
+def test_overlapping_designs_in_two_threads_keep_one_blas_thread_until_both_end():
+    before = _blas_threads()
+    inside, release = threading.Event(), threading.Event()
+
+    def worker():
+        with one_blas_thread():
+            inside.set()
+            release.wait(timeout=60)
+
+    t = threading.Thread(target=worker)
+    t.start()
+    assert inside.wait(timeout=60)
+    with one_blas_thread():
+        release.set()
+        t.join(timeout=60)  # the worker's design ends while this one goes on
+        assert not t.is_alive()
+        assert _blas_threads() == {1}
+    assert _blas_threads() == before
 
 
 def test_reused_highs_instances_give_the_designs_of_fresh_ones():

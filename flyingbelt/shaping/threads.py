@@ -18,21 +18,29 @@ def _controller() -> ThreadpoolController:
     return ThreadpoolController()
 
 
-_DEPTH = threading.local()
+_LOCK = threading.Lock()
+_users = 0  # designs (of any thread) inside ``one_blas_thread``
+_limiter = None
 
 
 @contextlib.contextmanager
 def one_blas_thread() -> Iterator[None]:
-    """A context in which numpy's and scipy's BLAS/LAPACK run on one thread. Nested uses
-    (``design`` around ``time_optimal`` and ``h2_optimal``) limit the threads once: each
-    limit and restore costs tens of µs, a fair part of a 10 ms-grid design."""
-    depth = getattr(_DEPTH, "n", 0)
-    _DEPTH.n = depth + 1
+    """A context in which numpy's and scipy's BLAS/LAPACK run on one thread.
+
+    The limit is process-wide, so it is set when the first user enters and restored when the
+    last one leaves, whichever thread they run in and however they nest (``design`` around
+    ``time_optimal`` and ``h2_optimal`` limits once: each limit and restore costs tens of µs,
+    a fair part of a 10 ms-grid design)."""
+    global _users, _limiter
+    with _LOCK:
+        if _users == 0:
+            _limiter = _controller().limit(limits=1, user_api="blas")
+        _users += 1
     try:
-        if depth:
-            yield
-        else:
-            with _controller().limit(limits=1, user_api="blas"):
-                yield
+        yield
     finally:
-        _DEPTH.n = depth
+        with _LOCK:
+            _users -= 1
+            if _users == 0:
+                _limiter.restore_original_limits()
+                _limiter = None
