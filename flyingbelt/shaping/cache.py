@@ -1,9 +1,8 @@
 """Per-(modes, Ts) caches for repeated designs (sliders, sweeps over s_f): the constant
 constraint matrices and the n_min LP with its last basis (the next search starts warm). The
-condition rows are computed once per design for a length with some room (the LP's and the
-H2 problem's rows are prefixes of them). The
-results are not cached: every design still solves its LP and QP, proves n_min and checks the
-constraints; only the work of setting them up again is saved.
+condition rows are computed once, a little longer than asked: the LP's and the H2 problem's
+rows are prefixes of them. The results are not cached: every design still solves its LP and
+QP, proves n_min and checks the constraints; only the work of setting them up again is saved.
 """
 
 from __future__ import annotations
