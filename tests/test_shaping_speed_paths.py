@@ -15,6 +15,7 @@ from oracles import brute_force_n_min, feasible
 from scipy.optimize import linprog
 from threadpoolctl import threadpool_info
 
+from flyingbelt import shaping_reference
 from flyingbelt.modes import ModalSet, Mode
 from flyingbelt.shaping import cache, conditions, design, design_time_optimal, lp, paper_modes
 from flyingbelt.shaping.conditions import equality_system
@@ -67,6 +68,19 @@ def test_the_vertex_proof_only_claims_what_is_true(modes):
     x = np.where(late.x > 1e-12, late.x, 0.0)
     assert lp.length_of(x) > n_min
     assert not lp.last_tap_needed(A, b, x)
+
+
+@settings(max_examples=10, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(modes_tuples())
+def test_fast_time_optimal_designs_equal_the_cvxpy_statement(modes):
+    # (the H2 taps are checked against DAQP in test_shaper_properties: cvxpy's default QP
+    # solver leaves taps of -1e-5 on some of these modes)
+    ms = modal_set(modes)
+    fast = design_time_optimal(ms, TS)
+    n_min, taps = shaping_reference.time_optimal(ms, TS)  # a new cvxpy problem per length
+    assert fast.n_min == n_min
+    np.testing.assert_allclose(fast.taps, taps, rtol=1e-6, atol=1e-9)
 
 
 @pytest.mark.parametrize("ts", [0.01, 0.001])
