@@ -4,9 +4,10 @@ min Σ i·h_i (the earliest mass) s.t. A h = b, h ≥ 0 over N ≥ n_min taps, b
 (``WorkingSetLP``): HiGHS holds a working set of columns, every k-th tap at first (a coarse
 grid); the neighbourhood of each vertex's support joins on ever finer subgrids, then any
 column whose reduced cost is negative, until none is. The vertex's last nonzero is a candidate
-length L (the earliest-mass vertex almost always ends at n_min); L − 1 is then solved and found
-infeasible — HiGHS's Farkas ray, checked against all columns, is the proof — or feasible with a
-shorter vertex, and so on (``shortest``). A design costs a handful of warm-started solves.
+length L (the earliest-mass vertex almost always ends at n_min); L − 1 is then proven
+infeasible — by a Farkas certificate read off the vertex's basis (``last_tap_needed``), else by
+solving L − 1 (HiGHS's Farkas ray, checked against all columns) — or found feasible with a
+shorter vertex, and so on (``shortest``). A design costs two or three warm-started HiGHS runs.
 
 ``ColumnLP`` holds all columns (lengths set by column bounds): the independent check of the
 tests and the fallback (``coarse_to_fine``) if HiGHS ever leaves a working set undecided.
@@ -24,6 +25,8 @@ import numpy as np
 FEASIBILITY_TOL = 1e-9  # on the unit-norm constraint rows
 #: The coarsest subgrid has at least this many columns (fewer would rarely be feasible).
 COARSE_COLUMNS = 64
+#: A vertex's support brings at most this many taps around each of its columns per round.
+NEAR_OFFSETS = 17
 
 
 @contextlib.contextmanager
@@ -128,6 +131,34 @@ def _solve_on(As: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.linalg.lstsq(As, b, rcond=None)[0]
 
 
+def last_tap_needed(A: np.ndarray, b: np.ndarray, taps: np.ndarray) -> bool:
+    """True if the vertex ``taps`` proves that no h ≥ 0 with A h = b ends before its last
+    nonzero tap L − 1 (False: not proven, ask HiGHS).
+
+    Its basis B = A[:, support] (m columns, a nondegenerate vertex) gives the row
+    y = B⁻ᵀ e_L of the basis inverse that the dual simplex would pivot on: yᵀA_j = 0 on the
+    other basic columns and yᵀb = h_{L−1} > 0. Then, as for HiGHS's Farkas ray in
+    ``WorkingSetLP``, any h ≥ 0 on the columns j < L − 1 has (Σh = 1, the DC row)
+    yᵀb = Σ_j (yᵀA_j) h_j ≤ max_j yᵀA_j, so max_j yᵀA_j < yᵀb rules them all out. This is
+    the proof HiGHS would find in no iterations from this basis, without a solver run (its
+    fixed cost is most of a small LP's time); ours because it reuses our vertex."""
+    m = A.shape[0]
+    end = length_of(taps)
+    support = np.flatnonzero(taps[:end] > 0)
+    if support.size != m or taps[end - 1] < 1e-9 or end < 2:
+        return False  # degenerate or a tiny last tap: not decided here
+    e = np.zeros(m)
+    e[-1] = 1.0
+    try:
+        y = np.linalg.solve(A[:, support].T, e)
+    except np.linalg.LinAlgError:
+        return False
+    yb = float(b @ y)
+    # margin: HiGHS's certificate tolerance, and the dot products' rounding (|A_ij| <= 1)
+    margin = max(1e-9 * abs(yb), 1e-13 * float(np.abs(y).sum()))
+    return yb > margin and float(np.max(y @ A[:, :end - 1])) < yb - margin
+
+
 def length_of(h: np.ndarray) -> int:
     """1 + the index of the last nonzero tap."""
     return int(np.flatnonzero(h > 0)[-1]) + 1
@@ -144,7 +175,8 @@ class WorkingSetLP:
     with Σh = 1 (the DC row), bᵀy = Σ_j (A_jᵀy) h_j ≤ max_j A_jᵀy for any h ≥ 0.
     """
 
-    def __init__(self, A: np.ndarray, b: np.ndarray, cost: np.ndarray, cols: np.ndarray) -> None:
+    def __init__(self, A: np.ndarray, b: np.ndarray, cost: np.ndarray, cols: np.ndarray,
+                 highs: highspy.Highs | None = None) -> None:
         self.A, self.b, self.c = A, b, np.asarray(cost, float)
         m = A.shape[0]
         self.cols = np.asarray(cols, np.int64)
@@ -154,7 +186,9 @@ class WorkingSetLP:
         # column starts and row indices of dense columns (sliced for any number of them)
         self.starts = np.arange(0, m * A.shape[1], m, dtype=np.int32)
         self.rows = np.tile(np.arange(m, dtype=np.int32), A.shape[1])
-        self.h = new_highs()
+        # ``highs``: an instance of an LP no longer needed (``passModel`` replaces its model,
+        # basis and solution; constructing one costs as much as a small LP's run)
+        self.h = new_highs() if highs is None else highs
         # primal simplex: joining columns keep the basis primal feasible, so it goes straight on
         self.h.setOptionValue("simplex_strategy", 4)
         n = self.cols.size
@@ -178,10 +212,11 @@ class WorkingSetLP:
 
     def _near_support(self, x: np.ndarray, end: int) -> np.ndarray:
         """Columns near the support of the vertex ``x`` (the model's columns), not yet in the
-        model: every (radius/2)-th tap within ``radius`` of it (where the next finer grid's
-        optimum lies); halves the radius."""
+        model: every step-th tap within ``radius`` of it (where the finer grid's optimum
+        lies), at most ``NEAR_OFFSETS`` per support column; the radius becomes step − 1.
+        (Every tap at once on a 10 ms grid: each HiGHS run has a fixed cost.)"""
         support = self.cols[x > 0]
-        step = max(1, (self.radius + 1) // 2)
+        step = max(1, -(-(2 * self.radius + 1) // NEAR_OFFSETS))
         offsets = np.arange(-self.radius, self.radius + 1)
         offsets = offsets[offsets % step == 0]
         near = (support[:, None] + offsets).ravel()
@@ -240,12 +275,14 @@ class WorkingSetLP:
         return False, None
 
 
-def working_set_lp(A: np.ndarray, b: np.ndarray) -> WorkingSetLP:
+def working_set_lp(A: np.ndarray, b: np.ndarray, highs: highspy.Highs | None = None
+                   ) -> WorkingSetLP:
     """The earliest-mass LP (cost i/N on tap i) over A's N columns, starting from every k-th
-    column (about ``COARSE_COLUMNS`` of them) and their neighbourhoods as they are needed."""
+    column (about ``COARSE_COLUMNS`` of them) and their neighbourhoods as they are needed;
+    on ``highs`` if given (see ``WorkingSetLP``)."""
     n_cols = A.shape[1]
     k = max(1, n_cols // COARSE_COLUMNS)
-    lp = WorkingSetLP(A, b, np.arange(n_cols) / n_cols, np.arange(0, n_cols, k))
+    lp = WorkingSetLP(A, b, np.arange(n_cols) / n_cols, np.arange(0, n_cols, k), highs)
     lp.radius = k - 1
     return lp
 
@@ -266,6 +303,8 @@ def shortest(lp: WorkingSetLP) -> tuple[int, np.ndarray] | None:
         return None
     end = length_of(best)
     while end > 1:  # prove that one tap fewer is infeasible
+        if last_tap_needed(lp.A, lp.b, best):
+            break
         decided, h = lp.solve(end - 1)
         if not decided:
             return coarse_to_fine(ColumnLP(lp.A, lp.b, lp.c))
