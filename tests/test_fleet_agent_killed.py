@@ -38,21 +38,20 @@ def test_killed_agent_goes_offline_and_its_belt_idles(tmp_path):
             streamer.set("1", math.radians(60.0))
             streamer.set("2", math.radians(-50.0))
             assert wait_for(lambda: all(coord.status[b].get("state") == "RUN"
-                                        for b in procs), 5)
+                                        for b in procs), 30)
 
             procs["1"].send_signal(signal.SIGKILL)
             procs["1"].wait()
             t_kill = time.monotonic()
-            assert wait_for(lambda: coord.status["1"].get("online") is False, 6)
+            assert wait_for(lambda: coord.status["1"].get("online") is False, 30)
             offline_after_s = time.monotonic() - t_kill
             assert coord.status["1"].get("reason") == "agent lost"  # the broker's last will
             assert offline_after_s < 5.0  # the socket closes at once; keep-alive 2 s × 1.5 at most
 
             # the board, on its own: no target for 1 s → the idle angle (0°) through its shaper
-            time.sleep(1.5)
             with BeltClient(fleet.boards["1"].port) as board:
+                assert wait_for(lambda: board.status()["state"] == "IDLE", 30, 0.2)
                 st = board.status()
-                assert st["state"] == "IDLE"
                 assert int(st["target"]) == 0
                 moved_from = int(st["pos"])
                 assert wait_for(lambda: abs(int(board.status()["pos"])) < abs(moved_from)

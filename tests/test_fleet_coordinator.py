@@ -2,9 +2,9 @@
 independent computation, and the whole chain coordinator → broker → agent → board."""
 
 import math
-import time
 
 import numpy as np
+from waiting import wait_for
 
 from flyingbelt.fleet.coordinator import BeltPolicies, TargetStreamer
 from flyingbelt.fleet.fusion import Visitor
@@ -45,14 +45,18 @@ def test_targets_reach_each_belt_through_the_broker(tmp_path):
         streamer = TargetStreamer(coord.client, ["1", "2"]).start()
         for b, a in targets.items():
             streamer.set(b, a)
-        time.sleep(0.6)
+
+        def status(b):
+            return dict(f.split("=", 1) for f in coord.command(b, "STATUS").split("*")[0].split()
+                        if "=" in f)
+
+        assert wait_for(lambda: all(int(status(b)["frames"]) >= 20 for b in ("1", "2")), 30,
+                        0.2)
         streamer.stop()
         for b in ("1", "2"):
-            st = dict(f.split("=", 1) for f in coord.command(b, "STATUS").split("*")[0].split()
-                      if "=" in f)
+            st = status(b)
             want_steps = math.degrees(targets[b]) / 360.0 * 10000
             assert abs(int(st["target"]) - want_steps) <= 1, (b, st["target"], want_steps)
-            assert int(st["frames"]) >= 20
     assert abs(math.degrees(targets["1"]) - math.degrees(math.atan2(1.5, 1.0))) < 1e-9
     assert abs(math.degrees(targets["2"]) - (math.degrees(math.atan2(1.5, -2.0)) - 90)) < 1e-9
 

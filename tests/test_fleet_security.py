@@ -6,6 +6,7 @@ import time
 
 import numpy as np
 import pytest
+from waiting import wait_for
 
 from flyingbelt.device.protocol import checksum
 from flyingbelt.fleet import topics as tp
@@ -31,8 +32,11 @@ def fleet(tmp_path_factory):
     inst = grid_installation(4, d, 0)
     inst = type(inst)(inst.belts[2:], (), inst.broker, 2.0)  # belts "3" and "4"
     with SimFleet(inst=inst, lockstep=True, directory=d) as f:
-        with f.client() as c:
-            assert all(r.ok for r in c.home(["3", "4"]))
+        with f.client() as c:  # each agent has its board open (it says so in its status)
+            assert wait_for(lambda: all(c.status.get(b, {}).get("board") for b in ("3", "4")),
+                            30)
+            homed = c.home(["3", "4"])
+            assert all(r.ok for r in homed), homed
         yield f
 
 
@@ -100,14 +104,18 @@ def test_attacks_are_refused_logged_and_never_reach_motion(fleet, caplog):
     big = make_client(url, "coordinator", fleet.password("coordinator"))
     connect(big)
     big.publish(tp.topic("3", "cmd"), b"r:9 " + b"A" * 4000, 1)
-    time.sleep(0.5)
+    assert wait_for(lambda: "disconnected due to oversize packet" in log.read_text(), 30)
     big.loop_stop()
 
-    time.sleep(0.5)  # let everything in flight arrive
+    # everything in flight has arrived once each agent has refused all it was sent (the
+    # payloads were published in order on one connection, before the STATUS below)
+    agents = {a.belt.id: a for a in fleet.agent.belts}
+    assert wait_for(lambda: agents["3"].count.refused >= len(bad_cmds)
+                    and agents["4"].count.refused >= len(bad_targets), 30)
+    assert wait_for(lambda: log.read_text().count("Denied PUBLISH") >= denied, 30)
     after = {b: board_state(coord, b) for b in ("3", "4")}
     assert after == before, "an attack reached a board"
 
-    agents = {a.belt.id: a for a in fleet.agent.belts}
     assert agents["3"].count.refused == len(bad_cmds)
     assert agents["4"].count.refused == len(bad_targets)
     assert agents["3"].count.forwarded == agents["4"].count.forwarded == 0
@@ -122,8 +130,9 @@ def test_attacks_are_refused_logged_and_never_reach_motion(fleet, caplog):
     # the legitimate path works: one good target moves belt 4's frame counter by exactly one
     publish(coord.client, tp.topic("4", "target"),
             tp.encode_target(int(time.time() * 1e6), 1, 30.0), qos=0)
-    time.sleep(0.3)
+    assert wait_for(lambda: agents["4"].count.forwarded >= 1, 30)
     assert int(board_state(coord, "4")["frames"]) == int(before["4"]["frames"]) + 1
+    assert agents["4"].count.forwarded == 1
     coord.close()
 
 

@@ -27,6 +27,7 @@ from flyingbelt.fleet import topics as tp
 from flyingbelt.fleet.board import BoardLink, LoopbackBoard
 from flyingbelt.fleet.installation import Belt
 from flyingbelt.fleet.mqtt import make_client, start
+from flyingbelt.fleet.nodelay import no_nagle
 from flyingbelt.fleet.ota import OTA_COMMANDS, SimulatedOtaStore
 
 log = logging.getLogger("flyingbelt.agent")
@@ -71,6 +72,8 @@ class Counters:
     board_reconnects: int = 0
     acks: collections.deque = field(  # (sent, the board's OK T) [s, UNIX time], the latest
         default_factory=lambda: collections.deque(maxlen=500_000))
+    arrived: collections.deque = field(  # when each of ``acks`` reached the agent [UNIX s]
+        default_factory=lambda: collections.deque(maxlen=500_000))
 
     @property
     def latencies_s(self) -> list[float]:
@@ -92,7 +95,7 @@ class BeltAgent:
         self.connected = threading.Event()
         self._cv = threading.Condition()
         self._io = threading.Lock()  # held while talking to the board
-        self._targets: collections.deque[tuple[tp.Target, float]] = collections.deque()
+        self._targets: collections.deque[tuple[tp.Target, float, float]] = collections.deque()
         self._commands: collections.deque[tuple[str, str, str]] = collections.deque()
         self._last_t_us = 0
         self._behind_since: float | None = None
@@ -104,6 +107,7 @@ class BeltAgent:
         self._thread: threading.Thread | None = None
         self._next_open = 0.0
         self._open_delay = 0.1
+        self._sub_mid = -1
 
     # -- topics --------------------------------------------------------------------------------
     def topic(self, leaf: str) -> str:
@@ -119,8 +123,10 @@ class BeltAgent:
                                   client_id=f"agent-{self.belt.id}", cafile=cafile,
                                   will=(self.topic("status"), self._will()))
         self.client.on_connect = self._on_connect
+        self.client.on_subscribe = self._on_subscribe
         self.client.on_disconnect = self._on_disconnect
         self.client.on_message = self._on_message
+        no_nagle(self.client)
         start(self.client)
 
     def _on_connect(self, client, userdata, flags, reason, props=None) -> None:
@@ -128,8 +134,17 @@ class BeltAgent:
             log.error("belt %s: the broker refused the agent: %s", self.belt.id, reason)
             return
         self.count.broker_reconnects += 1  # connections so far; reported minus the first
-        client.subscribe([(self.topic("target"), 0), (self.topic("cmd"), 1),
-                          (self.topic("ota"), 1)])
+        _, self._sub_mid = client.subscribe([(self.topic("target"), 0), (self.topic("cmd"), 1),
+                                             (self.topic("ota"), 1)])
+
+    def _on_subscribe(self, client, userdata, mid, reasons, props=None) -> None:
+        # connected once the broker has the subscriptions: a command published before the
+        # SUBACK would find no subscriber and be dropped (QoS 1 or not, clean session)
+        if mid != self._sub_mid:
+            return
+        if any(r.is_failure for r in reasons):
+            log.error("belt %s: the broker refused a subscription: %s", self.belt.id,
+                      [str(r) for r in reasons])
         self.connected.set()
         self._publish_status()
 
@@ -138,6 +153,9 @@ class BeltAgent:
         with self._cv:  # nothing received before the outage is sent after it
             self.count.stale += len(self._targets)
             self._targets.clear()
+        if self._stop.is_set():  # our own disconnect(): nothing lost, no reconnect
+            log.info("belt %s: disconnected from the broker (agent stopped)", self.belt.id)
+            return
         log.warning("belt %s: broker connection lost (%s); reconnecting", self.belt.id, reason)
 
     def _refuse(self, leaf: str, payload: bytes, err: tp.PayloadError) -> None:
@@ -197,11 +215,11 @@ class BeltAgent:
                 if len(self._targets) >= QUEUE_TARGETS:
                     self._targets.popleft()
                     self.count.superseded += 1
-                self._targets.append((t, sent_mono))
+                self._targets.append((t, sent_mono, now))
                 self._cv.notify()
                 return
         try:  # the board is free: straight on from this thread, no hand-over (one belt's
-            self._do_target(t, sent_mono)  # connection, so only this belt waits for it)
+            self._do_target(t, sent_mono, now)  # connection, so only this belt waits for it)
         except DeviceError as e:
             log.warning("belt %s: board lost: %s", self.belt.id, e)
         finally:
@@ -291,8 +309,9 @@ class BeltAgent:
                 self.board.close()
                 time.sleep(0.1)
 
-    def _do_target(self, t: tp.Target, sent_mono: float) -> None:
-        """``sent_mono``: when it was sent, on this computer's monotonic clock (estimated)."""
+    def _do_target(self, t: tp.Target, sent_mono: float, arrived: float) -> None:
+        """``sent_mono``: when it was sent, on this computer's monotonic clock (estimated);
+        ``arrived``: when it reached this agent [UNIX s]."""
         if time.monotonic() - sent_mono > MAX_AGE_S or not self._ensure_board():
             self.count.stale += 1  # waited too long (a slow or reconnecting board)
             return
@@ -302,6 +321,7 @@ class BeltAgent:
             self._homed = True
             if self.keep_latencies:
                 self.count.acks.append((t.t_us * 1e-6, time.time()))
+                self.count.arrived.append(arrived)
         else:
             self.count.board_errors += 1
 

@@ -20,6 +20,7 @@ import numpy as np
 from flyingbelt.fleet import topics as tp
 from flyingbelt.fleet.fusion import FloorMap, Visitor
 from flyingbelt.fleet.installation import Camera, Installation
+from flyingbelt.fleet.nodelay import no_nagle
 from flyingbelt.vision.detect import BackgroundSubtraction
 from flyingbelt.vision.policy import FollowPolicy
 from flyingbelt.vision.track import Tracker
@@ -91,6 +92,7 @@ class TargetStreamer:
         self.late_ticks = 0
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
+        no_nagle(client)
 
     def set(self, belt: str, angle_rad: float | None) -> None:
         self.targets[belt] = angle_rad
