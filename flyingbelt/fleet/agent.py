@@ -47,18 +47,22 @@ class ClockOffset:
 
     def __init__(self, window_s: int = 30) -> None:
         self.buckets: collections.deque[tuple[int, float]] = collections.deque(maxlen=window_s)
+        self._min = math.inf  # of the buckets; recomputed only when a bucket drops out
 
     def update(self, now_s: float, delta_s: float) -> float:
         sec = int(now_s)
         if self.buckets and self.buckets[-1][0] == sec:
             if delta_s < self.buckets[-1][1]:
                 self.buckets[-1] = (sec, delta_s)
+                self._min = min(self._min, delta_s)
         else:
             self.buckets.append((sec, delta_s))
-        return min(d for _, d in self.buckets)
+            self._min = min(d for _, d in self.buckets)
+        return self._min
 
     def reset(self) -> None:
         self.buckets.clear()
+        self._min = math.inf
 
 
 @dataclass

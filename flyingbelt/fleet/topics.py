@@ -29,6 +29,8 @@ MQTT_COMMANDS = ("HOME", "STOP", "IDLE", "LIMITS", "UB", "UC", "UE", "STATUS")
 
 _TOKEN = re.compile(r"[A-Za-z0-9._:-]{1,40}")
 _BELT_ID = re.compile(r"[A-Za-z0-9_-]{1,32}")
+_PRINTABLE = re.compile(rb"[\x20-\x7e]*")
+_HH = re.compile(r"[0-9a-fA-F]{2}")
 
 # refusals by the MQTT layer (the board's own codes 1-11 are in firmware/PROTOCOL.md)
 E_PAYLOAD, E_TOO_BIG, E_NOT_ALLOWED, E_NO_BOARD, E_STALE, E_BUSY_UPLOAD = 20, 21, 22, 23, 24, 25
@@ -73,13 +75,11 @@ def line(*fields) -> str:
 def _text(payload: bytes, limit: int) -> str:
     if len(payload) > limit:
         raise PayloadError(E_TOO_BIG, f"payload of {len(payload)} bytes exceeds {limit}")
-    try:
-        text = payload.decode("ascii")
-    except UnicodeDecodeError:
-        raise PayloadError(E_PAYLOAD, "payload is not ASCII") from None
-    if any(not (0x20 <= ord(c) <= 0x7E) for c in text):
+    if not _PRINTABLE.fullmatch(payload):  # one C pass (every 100 Hz frame comes here)
+        if not payload.isascii():
+            raise PayloadError(E_PAYLOAD, "payload is not ASCII")
         raise PayloadError(E_PAYLOAD, "payload has a control character")
-    return text
+    return payload.decode("ascii")
 
 
 def checked_line(text: str) -> list[str]:
@@ -87,7 +87,7 @@ def checked_line(text: str) -> list[str]:
     if len(text) + 1 > MAX_LINE:
         raise PayloadError(E_TOO_BIG, f"line of {len(text) + 1} bytes exceeds {MAX_LINE}")
     body, star, hh = text.rpartition("*")
-    if not star or len(hh) != 2 or not all(c in "0123456789abcdefABCDEF" for c in hh):
+    if not star or not _HH.fullmatch(hh):
         raise PayloadError(E_PAYLOAD, "the line has no *HH checksum (required over MQTT)")
     if int(hh, 16) != checksum(body):
         raise PayloadError(E_PAYLOAD, "the line's checksum is wrong")
