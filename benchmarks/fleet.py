@@ -1,6 +1,8 @@
-"""The fleet under load: N belts (virtual boards, or loopback stand-ins), their agents (in a few
-processes), one coordinator streaming 100 Hz targets to every belt on one mosquitto, plus one
-QoS 1 command per belt per second.
+"""The fleet under load: target latency, frames lost, commands acknowledged, CPU.
+
+N belts (virtual boards, or loopback stand-ins), their agents (in a few processes), one
+coordinator streaming 100 Hz targets to every belt on one mosquitto, plus one QoS 1 command
+per belt per second.
 
 Latency of a target frame, precisely: from the coordinator's clock stamp (taken just before
 its publish call) to the moment the agent has read the board's ``OK T`` reply — the frame is
@@ -16,6 +18,7 @@ and the host, and the load average. The baseline, in the same process, each roun
 pipeline with one belt; ratios against it.
 
     .venv/bin/python benchmarks/fleet.py          # 20 virtual boards 3×60 s, 100 loopback 30 s
+    .venv/bin/python benchmarks/fleet.py --nagle  # the same with Nagle's algorithm left on
     .venv/bin/python benchmarks/fleet.py --belts 20 --seconds 10 --runs 1 --skip-scale
 """
 
@@ -215,6 +218,9 @@ def report(runs: list[dict], base: list[dict] | None = None) -> None:
                      f"{pct(base, key, 99):.2f} ms: ×{pct(runs, key, 50) / pct(base, key, 50):.1f}"
                      f", ×{pct(runs, key, 99) / pct(base, key, 99):.1f})")
         print(line)
+    if len(runs) > 1:
+        print("  per run, p99 at the load average: " + ", ".join(
+            f"{np.percentile(r['lat'], 99):.1f} ms at {r['load']:.1f}" for r in runs))
     lost = np.concatenate([r["lost"] for r in runs])
     sent = sum(r["sent"] for r in runs)
     print(f"  p99 ≤ 20 ms in {sum(np.percentile(r['lat'], 99) <= 20 for r in runs)}/{len(runs)} "
@@ -235,8 +241,8 @@ def main() -> None:
     p.add_argument("--belts", type=int, default=20)
     p.add_argument("--seconds", type=float, default=60.0)
     p.add_argument("--runs", type=int, default=3, help="runs of --belts (and of the baseline)")
-    p.add_argument("--agent-procs", type=int, default=4, help="agent processes (belts shared "
-                   "round-robin)")
+    p.add_argument("--agent-procs", type=int, default=os.cpu_count() or 2, help="agent "
+                   "processes, belts shared round-robin (default: one per core)")
     p.add_argument("--switch-ms", type=float, default=0.0, help="the agents' GIL switch "
                    "interval [ms] (0: Python's default, 5 ms)")
     p.add_argument("--nagle", action="store_true", help="leave Nagle's algorithm on (broker "

@@ -2,6 +2,7 @@
 reconnect within 5 s, nothing stale reaches a board afterwards and no burst either."""
 
 import math
+import socket
 import time
 
 import numpy as np
@@ -38,6 +39,8 @@ def test_broker_restart_idles_reconnects_and_resumes_without_stale_targets(tmp_p
         assert wait_for(lambda: all(a.connected.is_set() for a in agents.values()), 5.0)
         reconnect_s = time.time() - t_restart
         assert reconnect_s < 5.0
+        for a in agents.values():  # Nagle off on the new sockets too (small frames at once)
+            assert a.client.socket().getsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY)
 
         # frames stamped during the outage, delivered now (what a queue would replay): newer
         # than anything forwarded, but late
