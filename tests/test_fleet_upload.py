@@ -39,18 +39,28 @@ def test_upload_verifies_each_belt_and_names_the_failure(tmp_path, capsys):
                 st = c.command(b, "STATUS")
                 assert f"crc={crc:08x}" in st and f"taps={shaper.n}" in st
 
-        def fleet_status():
+        status: dict = {}
+
+        def fleet_status() -> bool:  # every belt's retained status read, and belt 3's latest
             main(["fleet", "status", "--installation", inst_file, "--json"])
-            return json.loads(capsys.readouterr().out)
+            status.clear()
+            status.update(json.loads(capsys.readouterr().out))
+            return all(b in status for b in ("1", "2", "3")) and \
+                status["3"].get("board") is False
 
         # the agent publishes its status every period: wait for the one after the failure
-        assert wait_for(lambda: fleet_status()["3"].get("board") is False, 10.0, 0.2)
-        status = fleet_status()
+        assert wait_for(fleet_status, 30.0, 0.2)
         assert status["1"]["crc"] == f"{crc:08x}" and status["1"]["taps"] == shaper.n
         assert status["3"]["online"] is True and status["3"]["board"] is False
-        main(["fleet", "status", "--installation", inst_file])
-        table = capsys.readouterr().out
-        assert "no board" in table and "2/3 belts online" in table
+        table = []
+
+        def fleet_table() -> bool:  # the same as a table, once all three are read
+            main(["fleet", "status", "--installation", inst_file])
+            table[:] = [capsys.readouterr().out]
+            return "OFFLINE" not in table[0]
+
+        assert wait_for(fleet_table, 30.0, 0.2)
+        assert "no board" in table[0] and "2/3 belts online" in table[0]
 
 
 def test_a_second_uploader_is_refused_while_an_upload_is_open(tmp_path):
