@@ -40,6 +40,8 @@ def test_killed_agent_goes_offline_and_its_belt_idles(tmp_path):
             assert wait_for(lambda: all(coord.status[b].get("state") == "RUN"
                                         for b in procs), 30)
 
+            # belt 1 on its way (its agent's status: the board's STATUS, once a second)
+            assert wait_for(lambda: coord.status["1"].get("pos", 0) > 100, 30)
             procs["1"].send_signal(signal.SIGKILL)
             procs["1"].wait()
             t_kill = time.monotonic()
@@ -51,11 +53,9 @@ def test_killed_agent_goes_offline_and_its_belt_idles(tmp_path):
             # the board, on its own: no target for 1 s → the idle angle (0°) through its shaper
             with BeltClient(fleet.boards["1"].port) as board:
                 assert wait_for(lambda: board.status()["state"] == "IDLE", 30, 0.2)
-                st = board.status()
-                assert int(st["target"]) == 0
-                moved_from = int(st["pos"])
-                assert wait_for(lambda: abs(int(board.status()["pos"])) < abs(moved_from)
-                                or int(board.status()["pos"]) == 0, 3)
+                assert int(board.status()["target"]) == 0
+                # and gets there (the shaper may first finish the move it was in: seconds)
+                assert wait_for(lambda: int(board.status()["pos"]) == 0, 30, 0.2)
             # belt 2 was not disturbed
             assert coord.status["2"]["online"] is True
             assert coord.status["2"]["state"] == "RUN"
