@@ -99,16 +99,19 @@ def cpu_s(procs) -> float:
 
 
 class TimedStreamer(TargetStreamer):
-    """The coordinator's streamer, timing each tick (all belts published) [s]."""
+    """The coordinator's streamer, timing each tick (all belts published) and when each
+    starts (its sleep's overshoot shows in the start times) [s]."""
 
     def __init__(self, *a, **kw) -> None:
         super().__init__(*a, **kw)
         self.tick_s: list[float] = []
+        self.starts: list[float] = []
 
     def tick(self) -> None:
         t = time.perf_counter()
         super().tick()
         self.tick_s.append(time.perf_counter() - t)
+        self.starts.append(t)
 
 
 # -- one run ---------------------------------------------------------------------------------
@@ -189,6 +192,7 @@ def run(n_belts: int, seconds: float, loopback: bool, n_procs: int, switch_ms: f
     return {"belts": n_belts, "loopback": loopback, "seconds": wall, "procs": n_procs,
             "lat": (ackt - sent) * 1e3, "broker_leg": (arrived - sent) * 1e3,
             "board_leg": (ackt - arrived) * 1e3, "tick": np.asarray(streamer.tick_s) * 1e3,
+            "tick_late": (np.diff(streamer.starts) - 1.0 / streamer.rate_hz) * 1e3,
             "sent": sum(streamer.sent.values()), "lost": lost,
             "superseded": sum(s["superseded"] for s in stats.values()),
             "stale": sum(s["stale"] for s in stats.values()),
@@ -210,7 +214,8 @@ def report(runs: list[dict], base: list[dict] | None = None) -> None:
           f"load average {np.median([r['load'] for r in runs]):.1f} on "
           f"{psutil.cpu_count()} cores):")
     for key, name in (("lat", "coordinator → board OK T"), ("broker_leg", "  broker leg"),
-                      ("board_leg", "  board leg"), ("tick", "coordinator tick (all belts)")):
+                      ("board_leg", "  board leg"), ("tick", "coordinator tick (all belts)"),
+                      ("tick_late", "tick interval − 10 ms")):
         line = (f"  {name:29s} p50 {pct(runs, key, 50):6.2f} ms, p99 {pct(runs, key, 99):6.2f} "
                 f"ms, max {np.median([r[key].max() for r in runs]):6.1f} ms")
         if base is not None and key == "lat":
