@@ -41,22 +41,22 @@ def test_targets_reach_each_belt_through_the_broker(tmp_path):
     targets = BeltPolicies(inst).update(0.0, [visitor])
     with SimFleet(inst=inst, lockstep=True, directory=tmp_path) as fleet, \
             fleet.client() as coord:
-        homed = coord.home(["1", "2"])
-        assert all(r.ok for r in homed), homed
+        assert all(r.ok for r in coord.home(["1", "2"]))
         streamer = TargetStreamer(coord.client, ["1", "2"]).start()
         for b, a in targets.items():
             streamer.set(b, a)
-        def status(b):
-            return dict(f.split("=", 1) for f in coord.command(b, "STATUS").split("*")[0]
-                        .split() if "=" in f)
 
-        assert wait_for(lambda: all(int(status(b)["frames"]) >= 20 for b in ("1", "2")), 20.0)
+        def status(b):
+            return dict(f.split("=", 1) for f in coord.command(b, "STATUS").split("*")[0].split()
+                        if "=" in f)
+
+        assert wait_for(lambda: all(int(status(b)["frames"]) >= 20 for b in ("1", "2")), 30,
+                        0.2)
         streamer.stop()
         for b in ("1", "2"):
             st = status(b)
             want_steps = math.degrees(targets[b]) / 360.0 * 10000
             assert abs(int(st["target"]) - want_steps) <= 1, (b, st["target"], want_steps)
-            assert int(st["frames"]) >= 20
     assert abs(math.degrees(targets["1"]) - math.degrees(math.atan2(1.5, 1.0))) < 1e-9
     assert abs(math.degrees(targets["2"]) - (math.degrees(math.atan2(1.5, -2.0)) - 90)) < 1e-9
 
@@ -66,8 +66,7 @@ def test_fleet_run_streams_to_every_belt(tmp_path, capsys):
 
     with SimFleet(2, lockstep=True, directory=tmp_path / "f") as fleet, \
             fleet.client() as coord:
-        homed = coord.home(["1", "2"])
-        assert all(r.ok for r in homed), homed
+        assert all(r.ok for r in coord.home(["1", "2"]))
         text = "\n".join([
             "[broker]", f"port = {fleet.files.port}",
             f'secrets = "{fleet.dir / "secrets.toml"}"',

@@ -26,6 +26,7 @@ from flyingbelt.fleet import topics as tp
 from flyingbelt.fleet.board import BoardLink, LoopbackBoard
 from flyingbelt.fleet.installation import Belt
 from flyingbelt.fleet.mqtt import make_client, start
+from flyingbelt.fleet.nodelay import no_nagle
 from flyingbelt.fleet.ota import OTA_COMMANDS, parse_os
 
 log = logging.getLogger("flyingbelt.agent")
@@ -45,18 +46,22 @@ class ClockOffset:
 
     def __init__(self, window_s: int = 30) -> None:
         self.buckets: collections.deque[tuple[int, float]] = collections.deque(maxlen=window_s)
+        self._min = math.inf  # of the buckets; recomputed only when a bucket drops out
 
     def update(self, now_s: float, delta_s: float) -> float:
         sec = int(now_s)
         if self.buckets and self.buckets[-1][0] == sec:
             if delta_s < self.buckets[-1][1]:
                 self.buckets[-1] = (sec, delta_s)
+                self._min = min(self._min, delta_s)
         else:
             self.buckets.append((sec, delta_s))
-        return min(d for _, d in self.buckets)
+            self._min = min(d for _, d in self.buckets)
+        return self._min
 
     def reset(self) -> None:
         self.buckets.clear()
+        self._min = math.inf
 
 
 @dataclass
@@ -69,6 +74,8 @@ class Counters:
     broker_reconnects: int = 0
     board_reconnects: int = 0
     acks: collections.deque = field(  # (sent, the board's OK T) [s, UNIX time], the latest
+        default_factory=lambda: collections.deque(maxlen=500_000))
+    arrived: collections.deque = field(  # when each of ``acks`` reached the agent [UNIX s]
         default_factory=lambda: collections.deque(maxlen=500_000))
 
     @property
@@ -91,7 +98,7 @@ class BeltAgent:
         self._sub_mid = -1
         self._cv = threading.Condition()
         self._io = threading.Lock()  # held while talking to the board
-        self._targets: collections.deque[tuple[tp.Target, float]] = collections.deque()
+        self._targets: collections.deque[tuple[tp.Target, float, float]] = collections.deque()
         self._commands: collections.deque[tuple[str, str, str]] = collections.deque()
         self._last_t_us = 0
         self._behind_since: float | None = None
@@ -104,6 +111,7 @@ class BeltAgent:
         self._thread: threading.Thread | None = None
         self._next_open = 0.0
         self._open_delay = 0.1
+        self._sub_mid = -1
 
     # -- topics --------------------------------------------------------------------------------
     def topic(self, leaf: str) -> str:
@@ -122,6 +130,7 @@ class BeltAgent:
         self.client.on_disconnect = self._on_disconnect
         self.client.on_subscribe = self._on_subscribe
         self.client.on_message = self._on_message
+        no_nagle(self.client)
         start(self.client)
 
     def _on_connect(self, client, userdata, flags, reason, props=None) -> None:
@@ -150,6 +159,9 @@ class BeltAgent:
         with self._cv:  # nothing received before the outage is sent after it
             self.count.stale += len(self._targets)
             self._targets.clear()
+        if self._stop.is_set():  # our own disconnect(): nothing lost, no reconnect
+            log.info("belt %s: disconnected from the broker (agent stopped)", self.belt.id)
+            return
         log.warning("belt %s: broker connection lost (%s); reconnecting", self.belt.id, reason)
 
     def _refuse(self, leaf: str, payload: bytes, err: tp.PayloadError) -> None:
@@ -209,11 +221,11 @@ class BeltAgent:
                 if len(self._targets) >= QUEUE_TARGETS:
                     self._targets.popleft()
                     self.count.superseded += 1
-                self._targets.append((t, sent_mono))
+                self._targets.append((t, sent_mono, now))
                 self._cv.notify()
                 return
         try:  # the board is free: straight on from this thread, no hand-over (one belt's
-            self._do_target(t, sent_mono)  # connection, so only this belt waits for it)
+            self._do_target(t, sent_mono, now)  # connection, so only this belt waits for it)
         except DeviceError as e:
             log.warning("belt %s: board lost: %s", self.belt.id, e)
         finally:
@@ -343,8 +355,9 @@ class BeltAgent:
                 self.board.close()
                 time.sleep(0.1)
 
-    def _do_target(self, t: tp.Target, sent_mono: float) -> None:
-        """``sent_mono``: when it was sent, on this computer's monotonic clock (estimated)."""
+    def _do_target(self, t: tp.Target, sent_mono: float, arrived: float) -> None:
+        """``sent_mono``: when it was sent, on this computer's monotonic clock (estimated);
+        ``arrived``: when it reached this agent [UNIX s]."""
         if time.monotonic() - sent_mono > MAX_AGE_S or not self._ensure_board():
             self.count.stale += 1  # waited too long (a slow or reconnecting board)
             return
@@ -354,6 +367,7 @@ class BeltAgent:
             self._homed = True
             if self.keep_latencies:
                 self.count.acks.append((t.t_us * 1e-6, time.time()))
+                self.count.arrived.append(arrived)
         else:
             self.count.board_errors += 1
 
