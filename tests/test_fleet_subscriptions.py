@@ -59,3 +59,24 @@ def test_after_subscribe_returns_a_message_published_at_once_arrives(tmp_path):
             for c in (board, coord):
                 c.disconnect()
                 c.loop_stop()
+
+
+def test_a_status_that_arrives_late_is_waited_for(tmp_path):
+    import json
+
+    from flyingbelt.fleet.client import FleetClient
+
+    with SimFleet(n_belts=2, directory=tmp_path, agents=False) as fleet:
+        agent = make_client(fleet.url, "belt-1", fleet.password("belt-1"))
+        connect(agent)
+        late = threading.Timer(0.5, lambda: agent.publish(
+            tp.topic("1", "status"), json.dumps({"online": True}), 1, retain=True))
+        try:
+            with FleetClient(fleet.inst, "viewer", fleet.password("viewer"), fleet.url) as c:
+                late.start()
+                assert c.wait_status(["1"], 10.0) == {"1": {"online": True}}
+                assert c.wait_status(["1", "2"], 0.2) == {"1": {"online": True}}  # 2: never
+        finally:
+            late.cancel()
+            agent.disconnect()
+            agent.loop_stop()

@@ -204,9 +204,7 @@ def cmd_status(args) -> int:
 
     inst, c = _client(args, "viewer")
     with c:
-        c.status_seen.wait(2.0)
-        time.sleep(0.3)  # the rest of the retained messages
-        status = dict(c.status)
+        status = c.wait_status([b.id for b in inst.belts], 2.0)
     if args.json:
         print(json.dumps(status, indent=1))
         return 0
@@ -250,7 +248,6 @@ def cmd_upload(args) -> int:
     inst, c = _client(args, "coordinator")
     belts = [b.id for b in inst.select(args.belts)]
     with c, ThreadPoolExecutor(max_workers=8) as pool:
-        c.status_seen.wait(1.0)
         results = list(pool.map(lambda b: c.upload(shaper, b), belts))
     return _summary(results, f"upload of {args.xml} ({shaper.n} taps)")
 

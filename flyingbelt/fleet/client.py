@@ -43,7 +43,7 @@ class FleetClient:
                                   will=will)
         self.client.on_message = self._on_message
         self.status: dict[str, dict] = {}
-        self.status_seen = threading.Event()
+        self._status_cv = threading.Condition()
         self._acks: dict[str, str] = {}
         self._waiting: dict[str, threading.Event] = {}
         self._lock = threading.Lock()
@@ -80,16 +80,26 @@ class FleetClient:
             return
         if leaf == "status":
             try:
-                self.status[belt] = json.loads(msg.payload)
-                self.status_seen.set()
+                doc = json.loads(msg.payload)
             except ValueError:
-                self.status[belt] = {"online": False, "reason": "unreadable status"}
+                doc = {"online": False, "reason": "unreadable status"}
+            with self._status_cv:
+                self.status[belt] = doc
+                self._status_cv.notify_all()
         elif leaf == "ack":
             req, _, reply = msg.payload.decode("ascii", "replace").partition(" ")
             with self._lock:
                 if req in self._waiting:
                     self._acks[req] = reply
                     self._waiting[req].set()
+
+    def wait_status(self, belts: list[str], timeout_s: float = 2.0) -> dict[str, dict]:
+        """The retained status of each of ``belts``, waiting up to ``timeout_s`` for those not
+        yet seen (the broker sends them one by one after the subscription); belts never seen
+        are missing from the result."""
+        with self._status_cv:
+            self._status_cv.wait_for(lambda: all(b in self.status for b in belts), timeout_s)
+            return {b: self.status[b] for b in belts if b in self.status}
 
     def _next_req(self) -> str:
         with self._lock:
@@ -157,8 +167,8 @@ class FleetClient:
                                        f"{BOARD_TICK_US / 1e3:g} ms; this shaper has {shaper.n} "
                                        f"taps at Ts = {shaper.ts_s * 1e3:g} ms (redesign it: "
                                        "flyingbelt design --ts 0.01)")
-        st = self.status.get(belt)
-        if self.status_seen.is_set() and st is None:
+        st = self.wait_status([belt]).get(belt)
+        if st is None:
             return Result(belt, False, "offline (never seen on the broker)")
         if st is not None and not st.get("online"):  # (a missing board answers ERR 23 itself)
             return Result(belt, False, f"offline ({st.get('reason', 'agent offline')})")
