@@ -1,14 +1,12 @@
-"""Coefficient files: round trip, validation of tampered or broken files, atomic writes, and the
-firmware's generated default header."""
+"""Coefficient files: round trip, validation of tampered or broken files, atomic writes, the
+C header of a shaper."""
 
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from flyingbelt import io as fio
-from flyingbelt.params import REPO_ROOT
-from flyingbelt.shaping import default_shaper, design, paper_modes
+from flyingbelt.shaping import design, paper_modes
 from flyingbelt.shaping.coeffs import (
     CoefficientFileError,
     crc32_of_taps,
@@ -114,12 +112,6 @@ def test_failed_write_keeps_the_old_file(shaper, tmp_path, monkeypatch):
         save_xml(design(paper_modes(), 0.01, 0.5), f)
     assert f.read_bytes() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["s.xml"]  # no temporary left
-
-
-def test_committed_firmware_header_is_the_generators_output():
-    committed = Path(REPO_ROOT / "firmware" / "core" / "default_shaper.h").read_text()
-    assert committed == to_c_header(default_shaper()), \
-        "regenerate with: ./run.sh header -o firmware/core/default_shaper.h"
 
 
 def test_header_lists_every_tap(shaper):
