@@ -6,6 +6,7 @@ import json
 import sys
 
 from flyingbelt.device.compat import warn_board_compatibility
+from flyingbelt.params import REPO_ROOT
 
 ORDERS = {"zv": 0, "zvd": 1, "zvdd": 2}
 #: ``--classic`` names → the classic shapers' names in ``flyingbelt.shaping.classic``
@@ -164,16 +165,10 @@ def cmd_design(args) -> int:
 def cmd_header(args) -> int:
     from pathlib import Path
 
+    from flyingbelt.device.strategy_files import load_coefficients, strategy_c_header
     from flyingbelt.io import atomic_write_text
-    from flyingbelt.shaping import default_shaper
-    from flyingbelt.shaping.coeffs import to_c_header
 
-    if args.strategy:  # the router's default: firmware/core/default_strategy.h
-        from flyingbelt.device.strategy_files import load_coefficients, strategy_c_header
-
-        text = strategy_c_header(load_coefficients(args.strategy))
-    else:
-        text = to_c_header(default_shaper())
+    text = strategy_c_header(load_coefficients(args.strategy))
     if args.output:
         atomic_write_text(Path(args.output), text)
     else:
@@ -208,9 +203,10 @@ def register(sub) -> None:
     p.add_argument("-o", "--output", metavar="XML", help="write the coefficient file")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.set_defaults(func=cmd_design)
-    p = sub.add_parser("header", help="regenerate the firmware's default shaper header")
+    p = sub.add_parser("header", help="the firmware's built-in default "
+                                      "(firmware/core/default_strategy.h) from a coefficient file")
     p.add_argument("-o", "--output", metavar="FILE", help="default: stdout")
     p.add_argument("--strategy", metavar="XML",
-                   help="the default strategy's header (firmware/core/default_strategy.h) "
-                        "from this coefficient file, e.g. data/default_strategy.xml")
+                   default=str(REPO_ROOT / "data" / "default_strategy.xml"),
+                   help="a strategy or shaper file (default: %(default)s)")
     p.set_defaults(func=cmd_header)
