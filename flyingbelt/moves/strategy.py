@@ -10,6 +10,7 @@ after 180° (``benchmarks/moves.py`` measures both).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -18,6 +19,7 @@ import numpy as np
 from flyingbelt.modes import ModalSet
 from flyingbelt.moves.classes import design_class
 from flyingbelt.moves.direct import design_direct
+from flyingbelt.moves.minimax import Limits, design_minimax
 from flyingbelt.moves.router import check_edges, route_filter, route_index
 from flyingbelt.shaping import Shaper, design
 from flyingbelt.units import DEG
@@ -87,3 +89,30 @@ def move_aware_direct(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
     small = design(modes, ts_s, s_f)
     large, _ = design_direct(modes, ts_s, n_taps, max_move_rad, max_move_rad, *limits)
     return MoveStrategy((small, large), (edge_rad,), "move_aware_direct")
+
+
+#: Taps of the minimax class shaper (``moves.minimax``) for 180° at 180°/s, 720°/s²: the
+#: shortest length, in steps of 4 taps, whose 180° move leaves ≤ 1° of α − ε2 with the true
+#: frequencies ±5 % off and is ≥ 100× below constant velocity on the nominal belt
+#: (``benchmarks/moves.py`` prints the scan of the worst swing against the length).
+MINIMAX_TAPS = 633
+
+
+def move_aware_minimax(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
+                       edge_rad: float = DEFAULT_EDGE, max_move_rad: float = math.pi,
+                       limits: tuple[float, float] = (180 * DEG, 720 * DEG),
+                       n_taps: int = MINIMAX_TAPS) -> MoveStrategy:
+    """K = 2: the plain H2 shaper up to ``edge_rad``; above it the minimax class shaper
+    (``moves.minimax``: the worst swing of a ``max_move_rad`` move over swing frequencies
+    ±5 % made smallest, the torsion ZVDD, within the stage's limits)."""
+    small = design(modes, ts_s, s_f)
+    large, _ = design_minimax(modes, ts_s, n_taps, max_move_rad, Limits(*limits))
+    return MoveStrategy((small, large), (edge_rad,), "move_aware_minimax")
+
+
+@functools.lru_cache(maxsize=8)
+def best(modes: ModalSet, ts_s: float = 0.01) -> MoveStrategy:
+    """The default move-aware strategy for ``modes`` (what the firmware's default header is
+    generated from): ``move_aware_minimax``, the shortest found that is robust to ±5 % in the
+    true frequencies (cached per modes: its design takes seconds)."""
+    return move_aware_minimax(modes, ts_s)

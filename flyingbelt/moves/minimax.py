@@ -1,0 +1,151 @@
+"""A class shaper whose worst swing over a band of true swing frequencies is smallest.
+
+``moves.direct`` asks the swing integrals of its design move D to vanish (I±(D, ω_s) = 0 and
+∂I₊/∂ω = 0) and stalls when the stage's limits leave no exact zero. Here the taps minimise the
+worst one instead,
+
+    min max_{ω ∈ ω_s·factors, ±} |I±(D, ω)|      (factors: 0.95, 1, 1.05 by default),
+
+so the answer degrades gracefully with the length and is robust by construction. The torsion
+keeps its linear conditions at ZVDD order (``classes.raise_orders``), and the stage's limits
+are written on the taps (a move of D through taps h asks for speed h_i·D/Ts and acceleration
+(h_i − h_{i−1})·D/Ts²):
+
+    0 ≤ h_i ≤ m_v·v_max·Ts/D,   |h_i − h_{i−1}| ≤ m_a·a_max·Ts²/D   (ends included).
+
+The margins come from the follower's whole-step rounding: a tick's step count is the rounded
+reference's first difference, off the smooth one by < 1 step, so the speed needs one step per
+tick of margin (m_v = 1 − 1 step/tick ÷ v_max·Ts: 0.98 at 180°/s, 10 000 steps/rev); its change
+is a second difference, off by < 2 steps, the whole a_max·Ts² at 720°/s², so m_a = ½ (then the
+rounded change is < 3 steps: at most 2). The taps are piecewise linear between knots every
+``step`` taps (a quarter of the unknowns; a finer grid gained nothing here). Each iteration
+linearises the integrals at the current taps (``moves.swing``), bounds each |I| by a regular
+octagon's support lines, and solves the LP (HiGHS) within a trust region that grows or shrinks
+with how well the linear model predicted the true worst value.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import linprog
+
+from flyingbelt.modes import ModalSet
+from flyingbelt.moves.classes import raise_orders
+from flyingbelt.moves.swing import swing_gradients, swing_integrals
+from flyingbelt.shaping import Shaper
+from flyingbelt.shaping.conditions import equality_system
+from flyingbelt.shaping.turns import swing_omegas
+
+FACTORS = (0.95, 1.0, 1.05)
+STEPS_PER_TICK_MARGIN = 1.0  # the rounded step count is off the smooth one by < 1 step
+A_MARGIN = 0.5
+DIRECTIONS = np.exp(1j * np.pi * np.arange(8) / 4)  # |z| ≤ t/cos(π/8) ⇐ Re(z·ū) ≤ t for all u
+
+
+@dataclass(frozen=True)
+class Limits:
+    """The stage's limits [rad/s, rad/s²] and its resolution [steps/rev]."""
+
+    v_max: float
+    a_max: float
+    steps_per_rev: int = 10_000
+
+    def v_margin(self, ts_s: float) -> float:
+        """1 − one step per tick over the speed limit's steps per tick."""
+        per_tick = self.v_max * ts_s * self.steps_per_rev / (2 * math.pi)
+        if per_tick <= STEPS_PER_TICK_MARGIN:
+            raise ValueError(f"v_max {self.v_max} rad/s is under one step per tick")
+        return 1.0 - STEPS_PER_TICK_MARGIN / per_tick
+
+
+def hat_basis(n: int, step: int) -> np.ndarray:
+    """n × m matrix of hat functions with knots every ``step`` taps from 0 to n − 1."""
+    if step < 1 or (n - 1) % step:
+        raise ValueError(f"n − 1 = {n - 1} taps must be a multiple of the knot step {step}")
+    knots = np.arange(0, n, step)
+    return np.clip(1.0 - np.abs(np.arange(n)[:, None] - knots[None, :]) / step, 0.0, None)
+
+
+def worst_swing(taps: np.ndarray, ts_s: float, move_rad: float, omegas) -> float:
+    """max |I±(move, ω)| over ``omegas``."""
+    return max(abs(v) for w in omegas for v in swing_integrals(taps, ts_s, move_rad, w))
+
+
+def _swing_cuts(x: np.ndarray, basis: np.ndarray, ts_s: float, move_rad: float, omegas
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """Rows [g·B, −1] and right-hand sides of Re(ū·(I + g·B(x' − x))) ≤ t for every ω, ±, u."""
+    h = basis @ x
+    rows, rhs = [], []
+    for w in omegas:
+        values = swing_integrals(h, ts_s, move_rad, w)
+        grads = swing_gradients(h, ts_s, move_rad, w)
+        for v, g in zip(values, grads, strict=True):
+            gb = g @ basis
+            for u in DIRECTIONS:
+                row = np.real(gb * np.conj(u))
+                rows.append(np.append(row, -1.0))
+                rhs.append(row @ x - np.real(v * np.conj(u)))
+    return np.array(rows), np.array(rhs)
+
+
+def design_minimax(modes: ModalSet, ts_s: float, n: int, move_rad: float, limits: Limits,
+                   factors=FACTORS, step: int = 4, torsion_order: int = 2, iters: int = 200,
+                   swing: str = "swing", progress=None) -> tuple[Shaper, float]:
+    """The n-tap class shaper for moves up to ``move_rad`` minimising the worst swing integral
+    over swing frequencies ω_s·``factors``. Returns it and that worst |I±|. Raises
+    ``ValueError`` if the torsion's conditions cannot be met within the limits at n taps."""
+    if not (math.isfinite(move_rad) and 0 < move_rad <= 2 * math.pi):
+        raise ValueError(f"move_rad must be in (0, 2π], got {move_rad!r}")
+    w_s = min(swing_omegas(modes, swing))
+    omegas = [w_s * f for f in factors]
+    robust = raise_orders(modes, torsion_order, swing)
+    others = ModalSet(tuple(m for m in robust if not m.name.startswith(swing)))
+    basis = hat_basis(n, step)
+    m = basis.shape[1]
+    a_eq, b_eq = equality_system(others, n, ts_s)
+    a_eq = a_eq @ basis
+    x_max = limits.v_margin(ts_s) * limits.v_max * ts_s / move_rad
+    dx = np.full(m + 1, A_MARGIN * limits.a_max * ts_s**2 / move_rad * step)
+    dx[0] = dx[-1] = A_MARGIN * limits.a_max * ts_s**2 / move_rad  # from and to zero: one tap
+    diff = np.eye(m + 1, m) - np.eye(m + 1, m, -1)
+    a_lim, b_lim = np.vstack([diff, -diff]), np.concatenate([dx, dx])
+    start = linprog(np.zeros(m), A_ub=a_lim, b_ub=b_lim, A_eq=a_eq, b_eq=b_eq,
+                    bounds=(0, x_max), method="highs")
+    if start.status != 0:
+        raise ValueError(f"{n} taps cannot meet the torsion's conditions within the stage's "
+                         "limits: allow more taps")
+    x = start.x
+    current, radius = worst_swing(basis @ x, ts_s, move_rad, omegas), x_max / 4
+    cost = np.append(np.zeros(m), 1.0)
+    a_lim_t = np.hstack([a_lim, np.zeros((a_lim.shape[0], 1))])
+    a_eq_t = np.hstack([a_eq, np.zeros((a_eq.shape[0], 1))])
+    for _ in range(iters):
+        rows, rhs = _swing_cuts(x, basis, ts_s, move_rad, omegas)
+        bounds = [(max(0.0, v - radius), min(x_max, v + radius)) for v in x] + [(0, None)]
+        r = linprog(cost, A_ub=np.vstack([a_lim_t, rows]), b_ub=np.concatenate([b_lim, rhs]),
+                    A_eq=a_eq_t, b_eq=b_eq, bounds=bounds, method="highs")
+        if progress is not None:
+            progress.update(1)
+        if r.status != 0:
+            radius /= 2
+            continue
+        trial = worst_swing(basis @ r.x[:m], ts_s, move_rad, omegas)
+        if trial < current:
+            ratio = (current - trial) / max(current - r.x[-1], 1e-15)
+            x, current = r.x[:m], trial
+            radius = min(2 * radius, x_max) if ratio > 0.75 else \
+                (radius / 2 if ratio < 0.25 else radius)
+        else:
+            radius /= 2
+        if radius < 1e-9 * x_max:
+            break
+    h = np.maximum(basis @ x, 0.0)
+    h /= h.sum()
+    worst = worst_swing(h, ts_s, move_rad, omegas)
+    shaper = Shaper(h, ts_s, robust, "minimax_class", None, None,
+                    meta={"move_rad": move_rad, "factors": tuple(factors),
+                          "limits": (limits.v_max, limits.a_max), "worst": worst})
+    return shaper, worst
