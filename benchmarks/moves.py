@@ -1,10 +1,12 @@
 """Move-aware shaping measured on the nonlinear model through the stepper model (the firmware's
 follower at 180°/s, 720°/s²): settle time against move size for constant velocity, h2, h2_turns,
-move_aware, move_aware_robust and move_aware_direct; the 180° residual vs constant velocity;
-belts whose true frequencies are ±5 % off the design; targets that arrive mid-move; and the design
-wall time (median of 3, with the plain H2 design as the baseline, median of 5).
+move_aware, move_aware_robust, move_aware_direct and move_aware_minimax (the default); the 180°
+residual vs constant velocity; belts whose true frequencies are ±5 % off the design; targets that
+arrive mid-move (and a visitor-tracking sequence); the minimax class's length scan, with and
+without the stage's limits; and the design wall time (median of 3, with the plain H2 design as the
+baseline, median of 5).
 
-Run: .venv/bin/python benchmarks/moves.py   (about 3 min here)
+Run: .venv/bin/python benchmarks/moves.py   (about 10 min here)
 """
 
 import math
@@ -18,12 +20,18 @@ from tqdm import tqdm
 from flyingbelt import load_belt, quick
 from flyingbelt.model.linear import linearize
 from flyingbelt.moves import sweeps
-from flyingbelt.moves.strategy import move_aware, single
+from flyingbelt.moves.minimax import FACTORS, Limits, design_minimax
+from flyingbelt.moves.strategy import MINIMAX_TAPS, best, move_aware, single
 from flyingbelt.shaping import design
 from flyingbelt.units import DEG
 
-MOVES = [1, 2, 5, 10, 15, 20, 30, 40, 45, 50, 55, 60, 65, 70, 80, 90, 100, 120, 135, 150, 165,
-         180]
+MOVES = [1, 2, 5, 10, 15, 20, 25, 30, 35, 40, 45, 50, 55, 60, 65, 70, 80, 90, 100, 110, 120, 135,
+         150, 165, 180]
+DEFAULT = "move_aware_minimax"
+SCAN_TAPS = [541, 581, 621, 633, 661]
+#: A visitor walking round (targets every 0.5 s, 10° apart: the small class), then someone
+#: appearing on the other side (a 180° increment: the large class).
+VISITOR = [(0.5 * k, 10 * k * DEG) for k in range(1, 10)] + [(5.0, -90 * DEG)]
 
 
 def _s(v: float) -> str:
@@ -34,8 +42,11 @@ def main() -> None:
     warnings.simplefilter("ignore")
     belt = load_belt()
     modes = linearize(belt).modal_set()
-    t_design, strats = median_time(lambda: sweeps.strategies(modes, robust=True, direct=True),
-                                   runs=1 if quick() else 3)
+    def fresh():
+        best.cache_clear()
+        return sweeps.strategies(modes, robust=True, direct=True)
+
+    t_design, strats = median_time(fresh, runs=1 if quick() else 3)
     t_h2, _ = median_time(lambda: design(modes, 0.01, 0.15))
     ma = strats["move_aware"]
     print(f"designing the strategies: {t_design:.2f} s (median of 3); the plain H2 alone: "
@@ -57,14 +68,15 @@ def main() -> None:
         print(f"{d:10g} | " + " | ".join(f"{c:>17}" for c in cells))
     h2_len = strats["h2"].shapers[0].duration_s
     small = [i for i, d in enumerate(moves) if d <= 45]
-    worst_small = max(curve["move_aware"][i].settle_s for i in small)
+    worst_small = {n: max(curve[n][i].settle_s for i in small) for n in ("move_aware", DEFAULT)}
     i180 = moves.index(180)
     shaped_names = [n for n in strats if n != "constant_velocity"]
     cv = curve["constant_velocity"][i180].torsion_pkpk_deg
-    print(f"\nmoves ≤ 45°: move_aware settles by {_s(worst_small)} s (goal ≤ the H2 length "
-          f"{h2_len:.2f} s)")
-    settled_all = [moves[i] for i, m in enumerate(curve["move_aware"]) if math.isinf(m.settle_s)]
-    print(f"moves that never settle under move_aware: {settled_all or 'none'}")
+    for n, w in worst_small.items():
+        print(f"\nmoves ≤ 45°: {n} settles by {_s(w)} s (goal ≤ the H2 length {h2_len:.2f} s)")
+    for n in ("move_aware", DEFAULT):
+        never = [moves[i] for i, m in enumerate(curve[n]) if math.isinf(m.settle_s)]
+        print(f"moves that never settle under {n}: {never or 'none'}")
     for n in shaped_names:
         m = curve[n][i180]
         print(f"180°, {n}: settles at {_s(m.settle_s)} s (goal ≤ 5.4 s), α − ε2 "
@@ -82,10 +94,11 @@ def main() -> None:
     cases = {"180° then 150° at 2 s (a −30° increment: the small class)": [(0.0, math.pi),
                                                                            (2.0, 150 * DEG)],
              "180° then 90° at 2 s (−90°: the large class)": [(0.0, math.pi), (2.0, 90 * DEG)],
-             "40° then 120° at 1 s (+80°: the large class)": [(0.0, 40 * DEG), (1.0, 120 * DEG)]}
+             "40° then 120° at 1 s (+80°: the large class)": [(0.0, 40 * DEG), (1.0, 120 * DEG)],
+             "visitor: 10° every 0.5 s to 90°, then −90° at 5 s": VISITOR}
     print("\nstreamed targets (settle from t = 0 on the last target; α − ε2 pk-pk after arrival):")
     for label, mv in cases.items():
-        got = sweeps.streamed(belt, shaped, mv)
+        got = sweeps.streamed(belt, shaped, mv, t_end_s=30.0)
         print(f"  {label}: " + ", ".join(f"{n} {_s(m.settle_s)} s {m.torsion_pkpk_deg:.2f}°"
                                          for n, m in got.items()))
     steep = single(move_aware(modes, s_f_large=0.05).shapers[1], "large class, s_f 0.05")
@@ -94,8 +107,31 @@ def main() -> None:
           f"{steep.shapers[0].duration_s:.2f} s long but 180° leaves {m.torsion_pkpk_deg:.2f}° "
           f"α − ε2 and {m.twist_pkpk_deg:.2f}° twist (settles {_s(m.settle_s)} s): its steeper "
           f"taps exceed what the follower tracks at 720°/s²")
+    scan(belt, modes)
     print(f"move_aware's router: {ma.taps_per_tick} multiply-adds per tick at most "
           f"({np.sum([s.n for s in ma.shapers]) * 4 / 1024:.1f} KiB of float32 taps)")
+
+
+def scan(belt, modes) -> None:
+    """The minimax class against its length: its worst swing integral over ω_s ±5 % within the
+    stage's limits and without them (×30), and what the nonlinear model makes of the first."""
+    lim = Limits(180 * DEG, 720 * DEG)
+    free = Limits(30 * lim.v_max, 30 * lim.a_max)
+    taps = SCAN_TAPS[1:4] if quick() else SCAN_TAPS
+    print(f"\nthe minimax class against its length (worst |I±| at 180°, ω_s × {FACTORS}; "
+          "α − ε2 pk-pk ≈ 22°·|I|); its 180° move on the nonlinear model, nominal and ±5 %:")
+    print("taps | worst |I| within the limits | without them | settle [s] | α − ε2 pk-pk "
+          "nominal / −5 % / +5 % [deg]")
+    for n in tqdm(taps, desc="length scan", file=sys.stderr):
+        shaper, worst = design_minimax(modes, 0.01, n, math.pi, lim)
+        _, worst_free = design_minimax(modes, 0.01, n, math.pi, free)
+        s = single(shaper, "minimax")
+        nominal = sweeps.settle_move(belt, s, math.pi)
+        rob = sweeps.true_frequencies(belt, {"m": s}, [0.95, 1.05])["m"]
+        mark = " (the default)" if n == MINIMAX_TAPS else ""
+        print(f"{n:4d} | {worst:.3f} | {worst_free:.3f} | {_s(nominal.settle_s)} | "
+              f"{nominal.torsion_pkpk_deg:.2f} / " + " / ".join(
+                  f"{m.torsion_pkpk_deg:.2f}" for _, m in rob) + mark)
 
 
 if __name__ == "__main__":

@@ -20,6 +20,7 @@ def cmd_reproduce(args) -> int:
     from flyingbelt import plots, scenarios
     from flyingbelt.io import atomic_write_text
     from flyingbelt.model.linear import linearize
+    from flyingbelt.moves.paper_row import add_move_aware_row
     from flyingbelt.shaping import paper_modes
     from flyingbelt.shaping.coeffs import save_xml
 
@@ -41,6 +42,7 @@ def cmd_reproduce(args) -> int:
             ideal, _ = scenarios.run(belt, scenarios.Scenario(actuator="ideal"), modes,
                                      strategies=("constant_velocity", *scenarios.SHAPED),
                                      progress=bar)
+    add_move_aware_row(belt, sc, modes, results, shapers)
     paper_shapers = scenarios.shapers_for(paper_modes(), sc, turns=False)
     bar.update(1)
     atomic_write_text(out / "table.md", scenarios.table_markdown(results))

@@ -1,5 +1,6 @@
 """The figures of move-aware shaping: settle time against move size, robustness to the true
-frequencies, and streamed targets — for constant velocity, h2, h2_turns and move_aware."""
+frequencies, and streamed targets — for constant velocity, h2, h2_turns and the move-aware
+strategies."""
 
 from __future__ import annotations
 
@@ -9,27 +10,29 @@ from flyingbelt.model.linear import linearize
 from flyingbelt.modes import ModalSet
 from flyingbelt.moves.evaluate import run_targets, settle_move
 from flyingbelt.moves.settle import MoveSettle, move_settle
-from flyingbelt.moves.strategy import MoveStrategy, move_aware, move_aware_direct, single
+from flyingbelt.moves.strategy import MoveStrategy, best, move_aware, move_aware_direct, single
 from flyingbelt.params import BeltParams
 from flyingbelt.shaping import design
 from flyingbelt.shaping.turns import design_for_turns
 from flyingbelt.units import DEG
 
-NAMES = ("constant_velocity", "h2", "h2_turns", "move_aware")
+NAMES = ("constant_velocity", "h2", "h2_turns", "move_aware", "move_aware_minimax")
 
 
 def strategies(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15, robust: bool = False,
                direct: bool = False) -> dict:
-    """The four strategies compared: {name: "constant_velocity" | MoveStrategy}; with
-    ``robust`` also ``move_aware_robust`` (its large class ZVDD on the torsion), with
-    ``direct`` also ``move_aware_direct`` (its large class from ``moves.direct``)."""
+    """The strategies compared: {name: "constant_velocity" | MoveStrategy}, the last the
+    default (``move_aware_minimax``, ``strategy.best``); with ``robust`` also
+    ``move_aware_robust`` (its large class ZVDD on the torsion), with ``direct`` also
+    ``move_aware_direct`` (its large class from ``moves.direct``)."""
     extra = {"move_aware_robust": move_aware(modes, ts_s, s_f, order=2)} if robust else {}
     if direct:
         extra["move_aware_direct"] = move_aware_direct(modes, ts_s, s_f)
     return {"constant_velocity": "constant_velocity",
             "h2": single(design(modes, ts_s, s_f), "h2"),
             "h2_turns": single(design_for_turns(modes, ts_s, s_f, math.pi, 0.02), "h2_turns"),
-            "move_aware": move_aware(modes, ts_s, s_f), **extra}
+            "move_aware": move_aware(modes, ts_s, s_f), **extra,
+            "move_aware_minimax": best(modes, ts_s)}
 
 
 def settle_curve(params: BeltParams, strats: dict, moves_deg, t_end_s: float = 20.0,
