@@ -38,7 +38,7 @@ def test_a_routed_step_is_the_planning_modules_shaped_step(h2):
 
 def test_small_move_settles_within_the_shaper_and_constant_velocity_never(paper, h2):
     m = settle_move(paper, single(h2), 10 * DEG, t_end_s=12.0)
-    # a 10° H2 move leaves ~0.02° (the swing's residual is O(D³)): settled once it arrives,
+    # a 10° H2 move leaves ~0.02° (the swing's residual is O(D²)): settled once it arrives,
     # within 0.5° of the target before the shaper's last taps (and never after its end)
     assert 0.5 < m.settle_s <= h2.duration_s + 0.02
     assert m.torsion_pkpk_deg < 0.1
