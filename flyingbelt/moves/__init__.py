@@ -4,15 +4,18 @@
 * ``swing``: the turn's swing integrals and their gradients in the taps.
 * ``classes``: one move class's turn-robust shaper (a turn node placed for its moves).
 * ``direct``: a class shaper from the swing's own conditions, within the stage's limits.
+* ``minimax``: a class shaper whose worst swing over ±5 % in the swing frequency is smallest,
+  within the stage's limits (the default's large class).
 * ``strategy``: ``MoveStrategy`` (shapers + edges), ``single``, ``move_aware``,
-  ``move_aware_direct``.
+  ``move_aware_direct``, ``move_aware_minimax`` and ``best`` (the default).
+* ``paper_row``: the default's row in ``flyingbelt reproduce``'s table.
 * ``sweeps``: the settle curve, true-frequency and streamed-target figures.
 * ``settle``: when a move has settled.
 * ``evaluate``: moves on the nonlinear model through the stepper model.
 """
 
 from flyingbelt.moves.router import RouterStream, route_filter, route_index, split_targets
-from flyingbelt.moves.strategy import MoveStrategy, move_aware, single
+from flyingbelt.moves.strategy import MoveStrategy, best, move_aware, single
 
-__all__ = ["MoveStrategy", "RouterStream", "move_aware", "route_filter", "route_index",
+__all__ = ["MoveStrategy", "RouterStream", "best", "move_aware", "route_filter", "route_index",
            "single", "split_targets"]

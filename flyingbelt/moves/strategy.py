@@ -1,11 +1,15 @@
 """A move-aware strategy: K shapers and the K − 1 move sizes that separate them.
 
-The default (``move_aware``): the paper's H2 shaper for increments up to ``edge`` (60°: there
-its turn residual is ≤ 0.024 per metre of CoM offset, ~0.25° of α − ε2), and one turn-robust
-class shaper (``moves.classes``, s_f = 0.15, its node placed for 60°..180° and swing
-frequencies ±5 %) for everything larger. Smaller s_f shortens that shaper (0.05: 5.87 s instead
-of 6.43 s) but its steeper taps are more than the follower can track at 720°/s²: 2.2° of twist
-after 180° (``benchmarks/moves.py`` measures both).
+The default, ``best`` (``move_aware_minimax``): the plain H2 shaper up to 60° and the minimax
+class (``moves.minimax``) above, the fastest found whose 180° move stays within 1° with the true
+frequencies ±5 % off.
+
+``move_aware``: the paper's H2 shaper for increments up to ``edge`` (60°: there its turn
+residual is ≤ 0.024 per metre of CoM offset, ~0.25° of α − ε2), and one turn-robust class
+shaper (``moves.classes``, s_f = 0.15, its node placed for 60°..180° and swing frequencies
+±5 %) for everything larger. Smaller s_f shortens that shaper (0.05: 5.87 s instead of 6.43 s)
+but its steeper taps are more than the follower can track at 720°/s²: 2.2° of twist after 180°
+(``benchmarks/moves.py`` measures both).
 """
 
 from __future__ import annotations
