@@ -31,11 +31,16 @@ def test_hat_basis_interpolates_linearly_between_knots():
         hat_basis(12, 4)
 
 
-def test_speed_margin_is_one_step_per_tick():
+def test_margins_leave_room_for_the_whole_step_rounding():
     # 180°/s at 10 ms and 10 000 steps/rev is 50 steps per tick: one of them is the margin
     assert LIMITS.v_margin(0.01) == pytest.approx(49 / 50, rel=1e-12)
-    with pytest.raises(ValueError, match="under one step per tick"):
+    # 720°/s² is 2 steps per tick²; rounding moves the change by < 2 steps: half is left
+    assert LIMITS.a_margin(0.01) == pytest.approx(0.5, rel=1e-12)
+    assert Limits(180 * DEG, 1440 * DEG).a_margin(0.01) == pytest.approx(0.75, rel=1e-12)
+    with pytest.raises(ValueError, match="under two steps per tick"):
         Limits(0.001, 1.0).v_margin(0.01)
+    with pytest.raises(ValueError, match="rounding alone"):
+        Limits(180 * DEG, 360 * DEG).a_margin(0.01)
 
 
 def test_the_stage_follows_the_large_class_exactly(strategy):

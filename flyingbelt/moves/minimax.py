@@ -13,15 +13,16 @@ are written on the taps (a move of D through taps h asks for speed h_i·D/Ts and
 
     0 ≤ h_i ≤ m_v·v_max·Ts/D,   |h_i − h_{i−1}| ≤ m_a·a_max·Ts²/D   (ends included).
 
-The margins come from the follower's whole-step rounding: a tick's step count is the rounded
-reference's first difference, off the smooth one by < 1 step, so the speed needs one step per
-tick of margin (m_v = 1 − 1 step/tick ÷ v_max·Ts: 0.98 at 180°/s, 10 000 steps/rev); its change
-is a second difference, off by < 2 steps, the whole a_max·Ts² at 720°/s², so m_a = ½ (then the
-rounded change is < 3 steps: at most 2). The taps are piecewise linear between knots every
-``step`` taps (a quarter of the unknowns; a finer grid gained nothing here). Each iteration
-linearises the integrals at the current taps (``moves.swing``), bounds each |I| by a regular
-octagon's support lines, and solves the LP (HiGHS) within a trust region that grows or shrinks
-with how well the linear model predicted the true worst value.
+The margins come from the follower's whole-step rounding (``Limits``): a tick's step count is
+the rounded reference's first difference, off the smooth one by < 1 step, so the speed needs one
+step per tick of margin (m_v = 49/50 at 180°/s, 10 000 steps/rev, 10 ms); its change is a second
+difference, off by < 2 steps, and a_max·Ts² is 2 steps at 720°/s², so m_a = ½ (the rounded
+change is then < 3 steps: at most 2). With all of a_max the follower falls back to its
+trapezoid (242 ticks, 8° of lag on the default class). The taps are piecewise linear between
+knots every ``step`` taps (a quarter of the unknowns; a finer grid gained nothing here). Each
+iteration linearises the integrals at the current taps (``moves.swing``), bounds each |I| by a
+regular octagon's support lines, and solves the LP (HiGHS) within a trust region that grows or
+shrinks with how well the linear model predicted the true worst value.
 """
 
 from __future__ import annotations
@@ -40,8 +41,7 @@ from flyingbelt.shaping.conditions import equality_system
 from flyingbelt.shaping.turns import swing_omegas
 
 FACTORS = (0.95, 1.0, 1.05)
-STEPS_PER_TICK_MARGIN = 1.0  # the rounded step count is off the smooth one by < 1 step
-A_MARGIN = 0.5
+STEPS_PER_TICK_MARGIN = 1  # the rounded step count is off the smooth one by < 1 step
 DIRECTIONS = np.exp(1j * np.pi * np.arange(8) / 4)  # |z| ≤ t/cos(π/8) ⇐ Re(z·ū) ≤ t for all u
 
 
@@ -53,12 +53,25 @@ class Limits:
     a_max: float
     steps_per_rev: int = 10_000
 
+    def _per_tick(self, value: float, ts_s: float, power: int) -> float:
+        return value * ts_s**power * self.steps_per_rev / (2 * math.pi)
+
     def v_margin(self, ts_s: float) -> float:
-        """1 − one step per tick over the speed limit's steps per tick."""
-        per_tick = self.v_max * ts_s * self.steps_per_rev / (2 * math.pi)
-        if per_tick <= STEPS_PER_TICK_MARGIN:
-            raise ValueError(f"v_max {self.v_max} rad/s is under one step per tick")
-        return 1.0 - STEPS_PER_TICK_MARGIN / per_tick
+        """The fraction of v_max the smooth taps may ask for: a tick's whole steps are off the
+        smooth count by < 1, so it may reach ⌊V⌋ − 1 of the V = v_max·Ts steps per tick."""
+        v = self._per_tick(self.v_max, ts_s, 1)
+        if v < 2:
+            raise ValueError(f"v_max {self.v_max} rad/s is under two steps per tick")
+        return (math.floor(v) - STEPS_PER_TICK_MARGIN) / v
+
+    def a_margin(self, ts_s: float) -> float:
+        """The fraction of a_max the smooth taps may ask for: the change of the whole-step
+        count is off the smooth one by < 2 steps, so it may reach ⌊A⌋ − 1 of A = a_max·Ts²."""
+        a = self._per_tick(self.a_max, ts_s, 2)
+        if a < 2:
+            raise ValueError(f"a_max {self.a_max} rad/s² is under two steps per tick²: the "
+                             "follower's rounding alone would use it all")
+        return (math.floor(a) - 1) / a
 
 
 def hat_basis(n: int, step: int) -> np.ndarray:
@@ -108,8 +121,9 @@ def design_minimax(modes: ModalSet, ts_s: float, n: int, move_rad: float, limits
     a_eq, b_eq = equality_system(others, n, ts_s)
     a_eq = a_eq @ basis
     x_max = limits.v_margin(ts_s) * limits.v_max * ts_s / move_rad
-    dx = np.full(m + 1, A_MARGIN * limits.a_max * ts_s**2 / move_rad * step)
-    dx[0] = dx[-1] = A_MARGIN * limits.a_max * ts_s**2 / move_rad  # from and to zero: one tap
+    dh = limits.a_margin(ts_s) * limits.a_max * ts_s**2 / move_rad
+    dx = np.full(m + 1, dh * step)
+    dx[0] = dx[-1] = dh  # from and to zero: one tap
     diff = np.eye(m + 1, m) - np.eye(m + 1, m, -1)
     a_lim, b_lim = np.vstack([diff, -diff]), np.concatenate([dx, dx])
     start = linprog(np.zeros(m), A_ub=a_lim, b_ub=b_lim, A_eq=a_eq, b_eq=b_eq,
