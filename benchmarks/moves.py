@@ -96,11 +96,13 @@ def main() -> None:
              "180° then 90° at 2 s (−90°: the large class)": [(0.0, math.pi), (2.0, 90 * DEG)],
              "40° then 120° at 1 s (+80°: the large class)": [(0.0, 40 * DEG), (1.0, 120 * DEG)],
              "visitor: 10° every 0.5 s to 90°, then −90° at 5 s": VISITOR}
-    print("\nstreamed targets (settle from t = 0 on the last target; α − ε2 pk-pk after arrival):")
+    print("\nstreamed targets (settle from t = 0 on the last target; α − ε2 pk-pk after arrival; "
+          "ticks where the follower fell back to its trapezoid):")
     for label, mv in cases.items():
         got = sweeps.streamed(belt, shaped, mv, t_end_s=30.0)
-        print(f"  {label}: " + ", ".join(f"{n} {_s(m.settle_s)} s {m.torsion_pkpk_deg:.2f}°"
-                                         for n, m in got.items()))
+        print(f"  {label}: " + ", ".join(
+            f"{n} {_s(m.settle_s)} s {m.torsion_pkpk_deg:.2f}° "
+            f"({sweeps.limited_ticks(shaped[n], mv, 30.0)} ticks limited)" for n, m in got.items()))
     steep = single(move_aware(modes, s_f_large=0.05).shapers[1], "large class, s_f 0.05")
     m = sweeps.settle_move(belt, steep, math.pi)
     print(f"\nwhy s_f = 0.15 for the large class: at s_f = 0.05 it is "

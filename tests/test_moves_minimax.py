@@ -93,3 +93,11 @@ def test_too_few_taps_and_bad_moves_are_named(paper_linear):
         design_minimax(modes, 0.01, 61, math.pi, LIMITS)
     with pytest.raises(ValueError, match="move_rad"):
         design_minimax(modes, 0.01, 501, 7.0, LIMITS)
+
+
+def test_limited_ticks_count_the_followers_fallbacks(strategy):
+    from flyingbelt.moves.sweeps import limited_ticks
+
+    move = [(0.0, math.pi)]
+    assert limited_ticks(strategy, move, 8.0) == 0
+    assert limited_ticks(single(strategy.shapers[0]), move, 8.0) > 0  # H2's first tap: a jump

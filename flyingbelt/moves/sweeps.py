@@ -6,12 +6,22 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from flyingbelt.model.linear import linearize
 from flyingbelt.modes import ModalSet
-from flyingbelt.moves.evaluate import run_targets, settle_move
+from flyingbelt.moves.evaluate import (
+    DEFAULT_SCENARIO,
+    TS_S,
+    reference,
+    run_targets,
+    settle_move,
+    step_targets,
+)
 from flyingbelt.moves.settle import MoveSettle, move_settle
 from flyingbelt.moves.strategy import MoveStrategy, best, move_aware, move_aware_direct, single
 from flyingbelt.params import BeltParams
+from flyingbelt.planning import stepper
 from flyingbelt.shaping import design
 from flyingbelt.shaping.turns import design_for_turns
 from flyingbelt.units import DEG
@@ -79,3 +89,14 @@ def streamed(params: BeltParams, strats: dict, moves: list[tuple[float, float]],
     """Targets arriving mid-move: settle (from t = 0) on the last target, per strategy."""
     return {name: move_settle(run_targets(params, s, moves, t_end_s), moves[-1][1])
             for name, s in strats.items() if isinstance(s, MoveStrategy)}
+
+
+def limited_ticks(strategy, moves: list[tuple[float, float]], t_end_s: float = 25.0) -> int:
+    """How many ticks the stage model's follower fell back to its trapezoid (a limit would
+    break) on the timed targets ``moves``: where the shaped reference is not followed exactly."""
+    sc = DEFAULT_SCENARIO
+    t = np.arange(0.0, t_end_s + TS_S / 2, TS_S)
+    targets = step_targets(t, moves)
+    _, report = stepper(t, reference(strategy, t, targets, sc), *sc.stepper_limits,
+                        mode=sc.stepper_mode, rest_rad=targets)
+    return round(report.limited_s / TS_S)
