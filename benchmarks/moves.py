@@ -6,7 +6,7 @@ arrive mid-move (and a visitor-tracking sequence); the minimax class's length sc
 without the stage's limits; and the design wall time (median of 3, with the plain H2 design as the
 baseline, median of 5).
 
-Run: .venv/bin/python benchmarks/moves.py   (about 10 min here)
+Run: .venv/bin/python benchmarks/moves.py   (about 7 min here)
 """
 
 import math
