@@ -3,7 +3,8 @@
     h2                 one H2 shaper for every move (the firmware's single FIR)
     h2_turns           one turn-robust shaper (moves up to 180° leave almost no swing)
     move_aware         H2 up to 60°, a class shaper with a turn node above (``moves``)
-    move_aware_direct  H2 up to 60°, the direct 580-tap class above: the built-in default
+    move_aware_direct  H2 up to 60°, the direct 580-tap class above (the fastest 180°)
+    move_aware_minimax H2 up to 60°, the minimax class above (robust to ±5 % in the swing)
 
 ``python -m flyingbelt.device.strategies [NAME]`` designs NAME (default: the built-in one)
 for the paper's belt and writes ``data/default_strategy.xml`` and, from it, the firmware's
@@ -20,7 +21,13 @@ from pathlib import Path
 
 from flyingbelt.io import atomic_write_text
 from flyingbelt.modes import ModalSet
-from flyingbelt.moves.strategy import MoveStrategy, move_aware, move_aware_direct, single
+from flyingbelt.moves.strategy import (
+    MoveStrategy,
+    move_aware,
+    move_aware_direct,
+    move_aware_minimax,
+    single,
+)
 from flyingbelt.params import REPO_ROOT
 from flyingbelt.shaping import design, paper_modes
 from flyingbelt.shaping.turns import design_for_turns
@@ -36,6 +43,7 @@ STRATEGIES: dict[str, Builder] = {
                                          "h2_turns"),
     "move_aware": lambda m, ts, sf: move_aware(m, ts, sf),
     "move_aware_direct": lambda m, ts, sf: move_aware_direct(m, ts, sf),
+    "move_aware_minimax": lambda m, ts, sf: move_aware_minimax(m, ts, sf),
 }
 
 

@@ -1,21 +1,19 @@
 """The strategies the twin compares, by name: ``none`` (no shaping: the follower's trapezoid
-alone), ``h2`` (the paper's H2 shaper), ``h2_turns`` (turn-robust H2), ``move_aware`` and
-``move_aware_direct`` (``flyingbelt.moves.strategy``: two shapers, each target increment routed
-by its size). ``NEW`` is the move-aware strategy the table is about."""
+alone) and every strategy a board can be given (``flyingbelt.device.strategies``: ``h2``,
+``h2_turns`` and the move-aware ones, each target increment routed by its size). ``NEW`` is the
+move-aware strategy the table is about."""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
+from flyingbelt.device.strategies import STRATEGIES, build_strategy
 from flyingbelt.modes import ModalSet
-from flyingbelt.moves.strategy import MoveStrategy, move_aware, move_aware_direct, single
-from flyingbelt.shaping import Shaper, design
-from flyingbelt.shaping.turns import design_for_turns
+from flyingbelt.moves.strategy import MoveStrategy, single
+from flyingbelt.shaping import Shaper
 
-NAMES = ("none", "h2", "h2_turns", "move_aware", "move_aware_direct")
-NEW = "move_aware_direct"
+NAMES = ("none", *STRATEGIES)
+NEW = "move_aware_minimax"
 DEFAULT = ("none", "h2", "h2_turns", NEW)
 
 
@@ -35,10 +33,4 @@ def build(name: str, modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15) -> 
     check_names([name])
     if name == "none":
         return single(Shaper(np.array([1.0]), ts_s, None, "none"), "none")
-    if name == "h2":
-        return single(design(modes, ts_s, s_f), "h2")
-    if name == "h2_turns":
-        return single(design_for_turns(modes, ts_s, s_f, math.pi, 0.02), "h2_turns")
-    if name == "move_aware":
-        return move_aware(modes, ts_s, s_f)
-    return move_aware_direct(modes, ts_s, s_f)
+    return build_strategy(name, modes, ts_s, s_f)
