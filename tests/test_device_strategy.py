@@ -11,7 +11,7 @@ from flyingbelt.device import BeltClient, DeviceError
 from flyingbelt.device.board_model import BoardModel
 from flyingbelt.device.fake import ContractBoard, line
 from flyingbelt.device.protocol import decode, encode
-from flyingbelt.device.strategies import default_strategy
+from flyingbelt.device.strategies import DEFAULT_STRATEGY, default_strategy
 from flyingbelt.device.strategy_files import edges_steps
 from flyingbelt.device.strategy_upload import expected_status, strategy_upload_lines
 from flyingbelt.device.virtual import VirtualBoard
@@ -96,7 +96,8 @@ def check_against_models(trace_path, angles, strategy, status):
 
 def test_the_default_strategy_on_the_board_is_the_model_and_the_router(tmp_path):
     strategy = default_strategy()
-    assert [s.n for s in strategy.shapers] == [474, 580] and edges_steps(strategy) == [1667]
+    assert len(strategy.shapers) == 2 and edges_steps(strategy) == [1667]
+    assert strategy.name == DEFAULT_STRATEGY
     angles = moves(12_000, seed=3)
     trace = tmp_path / "trace.csv"
     with VirtualBoard(flash=tmp_path / "f.bin", lockstep=True, trace=trace) as vb:

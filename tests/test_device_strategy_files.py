@@ -100,3 +100,13 @@ def test_design_and_upload_a_strategy_from_the_command_line(tmp_path, capsys, mo
         assert main(["status", "--port", vb.port, "--json"]) == 0
         out = capsys.readouterr().out
     assert '"classes": 3' in out and '"class_taps": [30, 60, 90]' in out
+
+
+def test_the_design_command_offers_every_strategy_a_board_can_be_given():
+    from flyingbelt.cli import build_parser
+    from flyingbelt.device.strategies import STRATEGIES
+
+    args = build_parser().parse_args(["design", "--strategy", "h2"])
+    assert args.strategy == "h2"
+    for name in STRATEGIES:
+        assert build_parser().parse_args(["design", "--strategy", name]).strategy == name

@@ -3,6 +3,7 @@
 // stage's geometry (10 000 steps per turn, the magnet where the stage was built), the clock.
 #include "flyingbelt.ino"
 #include "sketch_harness.h"
+#include "default_strategy.h"
 
 using harness::ask;
 using harness::with_checksum;
@@ -52,7 +53,10 @@ static void test_home_and_move() {
   CHECK(ask("T 0 90") == with_checksum("OK T 0") + "\n");
   harness::run_for_us(10000);
   CHECK(ask("T 1 90") == with_checksum("OK T 1") + "\n");
-  harness::run_for_us(6000000);  // the built-in shaper is 4.74 s long
+  // the built-in strategy's longest class, and two seconds for the stage to arrive
+  uint32_t longest = 0;
+  for (uint32_t n : default_strategy_n) longest = n > longest ? n : longest;
+  harness::run_for_us(uint64_t(longest) * 10000u + 2000000u);
   st = harness::status_fields();
   CHECK(st["frames"] == "2");
   CHECK(st["gaps"] == "0");

@@ -195,11 +195,12 @@ def register(sub) -> None:
                    help="a classic shaper for one mode (--omega, --xi) instead of the optimised "
                         "design, digitized onto the Ts grid (ei, 2hei, 3hei: extra-insensitive, "
                         "5 %% tolerance, exact for any damping)")
-    p.add_argument("--strategy", choices=["h2", "h2_turns", "move_aware", "move_aware_direct"],
+    p.add_argument("--strategy", choices=["h2", "h2_turns", "move_aware", "move_aware_direct",
+                                          "move_aware_minimax"],
                    help="a move-aware strategy instead of one shaper: each target increment "
                         "goes by its size to one of its shapers (h2, h2_turns: one shaper for "
-                        "every move; move_aware, move_aware_direct: H2 up to 60 deg, a "
-                        "turn-robust class above)")
+                        "every move; move_aware (the board's default), move_aware_direct, "
+                        "move_aware_minimax: H2 up to 60 deg, a turn-robust class above)")
     p.add_argument("-o", "--output", metavar="XML", help="write the coefficient file")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.set_defaults(func=cmd_design)

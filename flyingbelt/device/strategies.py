@@ -2,7 +2,7 @@
 
     h2                 one H2 shaper for every move (the firmware's single FIR)
     h2_turns           one turn-robust shaper (moves up to 180° leave almost no swing)
-    move_aware         H2 up to 60°, a class shaper with a turn node above (``moves``)
+    move_aware         H2 up to 60°, a class shaper with a turn node above: the built-in default
     move_aware_direct  H2 up to 60°, the direct 580-tap class above (the fastest 180°)
     move_aware_minimax H2 up to 60°, the minimax class above (robust to ±5 % in the swing)
 
@@ -32,7 +32,9 @@ from flyingbelt.params import REPO_ROOT
 from flyingbelt.shaping import design, paper_modes
 from flyingbelt.shaping.turns import design_for_turns
 
-DEFAULT_STRATEGY = "move_aware_direct"
+# The built-in default: on the twin (the artwork tracking visitors, targets that change mid-move)
+# the quietest move-aware strategy; see the README's "Digital twin" for the comparison.
+DEFAULT_STRATEGY = "move_aware"
 DEFAULT_FILE = REPO_ROOT / "data" / "default_strategy.xml"
 DEFAULT_HEADER = REPO_ROOT / "firmware" / "core" / "default_strategy.h"
 

@@ -44,8 +44,6 @@ STRATEGY_VERSION = 1
 FIRMWARE_MAX_CLASSES = 3
 #: The largest edge the firmware accepts [steps] (100 turns).
 FIRMWARE_MAX_EDGE_STEPS = 1_000_000
-#: The firmware's built-in default strategy, as a coefficient file (the header is made from it).
-DEFAULT_STRATEGY_NAME = "move_aware_direct"
 
 
 def edges_steps(strategy: MoveStrategy, steps_per_rev: int = STEPS_PER_REV) -> list[int]:

@@ -116,7 +116,7 @@ def move_aware_minimax(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
 
 @functools.lru_cache(maxsize=8)
 def best(modes: ModalSet, ts_s: float = 0.01) -> MoveStrategy:
-    """The default move-aware strategy for ``modes`` (what the firmware's default header is
-    generated from): ``move_aware_minimax``, the shortest found that is robust to ±5 % in the
-    true frequencies (cached per modes: its design takes seconds)."""
+    """The best strategy for a single move: ``move_aware_minimax``, the shortest found that is
+    robust to ±5 % in the true frequencies (cached per modes: its design takes seconds). The
+    firmware's default is chosen on the twin instead (``flyingbelt.device.strategies``)."""
     return move_aware_minimax(modes, ts_s)
