@@ -63,3 +63,10 @@ def test_a_belt_outside_the_room_or_unreadable_is_refused(tmp_path, capsys):
     assert main(["twin", "--belt", "1;2", "--out", str(out)]) == 2
     assert "--belt takes an X,Y floor position [m], got '1;2'" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_every_strategy_has_its_own_colour_in_the_video():
+    from flyingbelt.twin.strategies import NAMES
+    from flyingbelt.twin.video import COLORS
+
+    assert len(set(COLORS[: len(NAMES)])) == len(NAMES) <= len(COLORS)
