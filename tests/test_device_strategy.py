@@ -175,3 +175,21 @@ class ClassesBoard(ContractBoard):
             return line("OK HELLO 1 flyingbelt 0.3.0 maxtaps=4096 line=200 chunk=16 "
                         "tick_us=10000 classes=3")
         return super().reply(cmd, args)
+
+
+def test_a_move_of_exactly_an_edge_goes_to_the_smaller_class():
+    # class k takes edges[k-1] < |move| <= edges[k] (firmware/PROTOCOL.md): moves on each edge
+    # and one step either side, each way round; the class is the one whose level changed
+    strategy = three_classes()
+    e0, e1 = edges_steps(strategy)
+    step_deg = 360.0 / BoardModel(strategy).rev
+    cases = [(e0, 0), (-e0, 0), (e0 + 1, 1), (e0 - 1, 0), (e1, 1), (-e1, 1), (e1 + 1, 2),
+             (-(e1 + 1), 2), (e1 - 1, 1)]
+    model, pos = BoardModel(strategy), 0
+    for move, want in cases:
+        pos += move
+        before = model.levels.copy()
+        model.run([round(pos * step_deg, 4)])
+        changed = np.flatnonzero(model.levels != before)
+        assert changed.tolist() == [want], (move, changed)
+        assert model.levels[want] - before[want] == move and model.turns == 0

@@ -14,6 +14,7 @@ from flyingbelt.device.strategy_files import (
     load_coefficients,
     save_strategy,
     strategy_c_header,
+    strategy_problems,
     strategy_to_xml,
 )
 from flyingbelt.device.virtual import VirtualBoard
@@ -100,3 +101,13 @@ def test_design_and_upload_a_strategy_from_the_command_line(tmp_path, capsys, mo
         assert main(["status", "--port", vb.port, "--json"]) == 0
         out = capsys.readouterr().out
     assert '"classes": 3' in out and '"class_taps": [30, 60, 90]' in out
+
+
+def test_edges_that_fall_on_one_whole_step_are_named():
+    # the board's step is 0.036°: 20° and 20.01° are the same step (556), an empty class
+    shapers = (random_shaper(20, 1), random_shaper(30, 2), random_shaper(40, 3))
+    same = MoveStrategy(shapers, (20 * DEG, 20.01 * DEG))
+    assert edges_steps(same) == [round(20 / 360 * 10000)] * 2
+    assert any("not increasing" in p for p in strategy_problems(same))
+    apart = MoveStrategy(shapers, (20 * DEG, 20.05 * DEG))  # 556 and 557
+    assert strategy_problems(apart) == []

@@ -9,10 +9,13 @@ import os
 import signal
 import subprocess
 import sys
+from types import SimpleNamespace
 
 from waiting import wait_for
 
 from flyingbelt.fleet import agent
+from flyingbelt.fleet import topics as tp
+from flyingbelt.fleet.installation import Belt
 from flyingbelt.fleet.ota import make_image, ota_lines, parse_os
 from flyingbelt.fleet.sim import SimFleet
 from flyingbelt.params import REPO_ROOT
@@ -99,6 +102,31 @@ def test_cut_at_many_points_then_power_cut(tmp_path):
             assert image_of(fleet) == factory
         assert c.update_firmware("1", small, "2.0.0").ok
         assert image_of(fleet) == "2.0.0"
+
+
+class Acks:
+    def __init__(self):
+        self.published = []
+
+    def publish(self, topic, payload, qos=0, retain=False):
+        self.published.append((topic, payload))
+
+
+def test_the_ota_topic_takes_the_update_lines_only():
+    # firmware/MQTT.md: ``ota`` carries OB|OC|OE|OA|OR|OV|OS; anything else published there
+    # (a command of ``cmd``, the agent's own session, a target) is refused and acknowledged so
+    a = agent.BeltAgent(Belt("7", 0.0, 0.0, 0.0), "loopback", "pw")
+    a.client = acks = Acks()
+    ota = ("OB", "OC", "OE", "OA", "OR", "OV", "OS")
+    others = (*tp.MQTT_COMMANDS, "HELLO", "T", "US")
+    for k, name in enumerate((*ota, *others)):
+        a._on_message(None, None, SimpleNamespace(topic=a.topic("ota"),
+                                                  payload=tp.encode_command(f"r:{k}", name)))
+    assert [name for _, name, _ in a._commands] == list(ota)
+    assert [code for _, code, _ in a.refusals] == [tp.E_NOT_ALLOWED] * len(others)
+    refused = [p.decode().split(" ")[:3] for t, p in acks.published if t == a.topic("ack")]
+    assert refused == [[f"r:{k}", "ERR", str(tp.E_NOT_ALLOWED)]
+                       for k in range(len(ota), len(ota) + len(others))]
 
 
 def start_agent(fleet, belt):

@@ -1,11 +1,15 @@
 """The agent's per-frame checks on their own: the clock offset against a brute-force window
 minimum, the payload's characters against a byte-by-byte classification."""
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
+from flyingbelt.fleet import agent as agent_module
 from flyingbelt.fleet import topics as tp
-from flyingbelt.fleet.agent import ClockOffset
+from flyingbelt.fleet.agent import MAX_AGE_S, BeltAgent, ClockOffset
+from flyingbelt.fleet.installation import Belt
 
 
 def test_clock_offset_is_the_minimum_over_the_last_30_seconds_with_traffic():
@@ -32,3 +36,29 @@ def test_each_byte_is_classified_like_its_definition():
         assert ("not ASCII" in str(e.value)) == (not ascii_), b
         assert ("control character" in str(e.value)) == (ascii_ and not printable), b
         assert e.value.code == tp.E_PAYLOAD
+
+
+def test_each_target_reaches_the_board_once_in_order_and_never_late(monkeypatch):
+    # a clock of our own (sender and agent share it): each frame sent at ``sent`` and received
+    # ``transit`` later. Forwarded: newer than every frame before it and at most MAX_AGE_S
+    # slower than the fastest delivery (0.01 s here); everything else is dropped as stale
+    clock = [1000.0]
+    monkeypatch.setattr(agent_module, "time",
+                        SimpleNamespace(time=lambda: clock[0], monotonic=lambda: clock[0]))
+    a = BeltAgent(Belt("7", 0.0, 0.0, 0.0), "loopback", "pw")
+    assert a._ensure_board()
+    frames = [  # (sent [s], transit [s], forwarded?)
+        (1000.00, 0.01, True),
+        (1000.00, 0.01, False),                  # the same frame again (a duplicate)
+        (999.99, 0.03, False),                   # older than the last one (out of order)
+        (1000.02, 0.01, True),
+        (1000.03, 0.01 + 0.8 * MAX_AGE_S, True),   # slow, but within the age limit
+        (1000.50, 0.01 + 1.0, False),            # a second late
+        (1001.60, 0.01, True),
+    ]
+    for k, (sent, transit, _) in enumerate(frames):
+        clock[0] = sent + transit
+        a._on_target(tp.parse_target(tp.encode_target(round(sent * 1e6), k + 1, 10.0)))
+    want = sum(f for _, _, f in frames)
+    assert (a.count.forwarded, a.count.stale) == (want, len(frames) - want)
+    assert a.board.frames == want

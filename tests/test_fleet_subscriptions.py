@@ -4,6 +4,8 @@ published in between would reach nobody and never be acknowledged."""
 import threading
 from types import SimpleNamespace
 
+import pytest
+
 from flyingbelt.fleet import topics as tp
 from flyingbelt.fleet.agent import BeltAgent
 from flyingbelt.fleet.installation import Belt
@@ -69,14 +71,45 @@ def test_a_status_that_arrives_late_is_waited_for(tmp_path):
     with SimFleet(n_belts=2, directory=tmp_path, agents=False) as fleet:
         agent = make_client(fleet.url, "belt-1", fleet.password("belt-1"))
         connect(agent)
+        other = make_client(fleet.url, "belt-2", fleet.password("belt-2"))
+        connect(other)
         late = threading.Timer(0.5, lambda: agent.publish(
             tp.topic("1", "status"), json.dumps({"online": True}), 1, retain=True))
+        later = threading.Timer(1.5, lambda: other.publish(
+            tp.topic("2", "status"), json.dumps({"online": False}), 1, retain=True))
         try:
             with FleetClient(fleet.inst, "viewer", fleet.password("viewer"), fleet.url) as c:
                 late.start()
                 assert c.wait_status(["1"], 10.0) == {"1": {"online": True}}
-                assert c.wait_status(["1", "2"], 0.2) == {"1": {"online": True}}  # 2: never
+                assert c.wait_status(["1", "2"], 0.2) == {"1": {"online": True}}  # 2: not yet
+                later.start()  # one status there, the other still to come: both waited for
+                assert c.wait_status(["1", "2"], 10.0) == {"1": {"online": True},
+                                                           "2": {"online": False}}
         finally:
             late.cancel()
-            agent.disconnect()
-            agent.loop_stop()
+            later.cancel()
+            for client in (agent, other):
+                client.disconnect()
+                client.loop_stop()
+
+
+class SubackClient:
+    """paho's side of subscribe(): the SUBACK (its reason codes) arrives before subscribe()
+    returns, or never."""
+
+    def __init__(self, codes):
+        self.codes, self.on_subscribe = codes, None
+
+    def subscribe(self, topics):
+        if self.codes is not None:
+            self.on_subscribe(self, None, 5, self.codes)
+        return 0, 5
+
+
+def test_subscribe_raises_naming_each_refused_topic_and_a_missing_suback():
+    topics = [("a/cmd", 1), ("b/cmd", 1), ("c/cmd", 1)]
+    subscribe(SubackClient([GRANTED] * 3), topics)
+    with pytest.raises(ConnectionError, match=r"subscriptions to a/cmd, c/cmd$"):
+        subscribe(SubackClient([REFUSED, GRANTED, REFUSED]), topics)
+    with pytest.raises(ConnectionError, match="did not confirm"):
+        subscribe(SubackClient(None), topics, timeout_s=0.2)

@@ -2,11 +2,14 @@
 naming the belt that failed, one upload at a time per board."""
 
 import json
+from threading import Event
 
 import numpy as np
 from waiting import wait_for
 
 from flyingbelt.cli import main
+from flyingbelt.fleet import topics as tp
+from flyingbelt.fleet.mqtt import connect, make_client
 from flyingbelt.fleet.sim import SimFleet
 from flyingbelt.shaping.coeffs import crc32_of_taps, save_xml
 from flyingbelt.shaping.shaper import Shaper
@@ -83,3 +86,24 @@ def test_a_second_uploader_is_refused_while_an_upload_is_open(tmp_path):
         assert a.command("1", "STATUS") == after  # nothing was sent
         stop = a.broadcast(["1"], "STOP")
         assert stop[0].ok and "STOPPED" in a.command("1", "STATUS")
+
+
+def test_an_upload_to_an_offline_or_never_seen_belt_sends_nothing(tmp_path):
+    shaper = Shaper(np.full(40, 1 / 40), 0.01, kind="file")
+    with SimFleet(2, directory=tmp_path, agents=False) as fleet:
+        gone = make_client(fleet.url, "belt-1", fleet.password("belt-1"))
+        connect(gone)  # belt 1's agent left its last word: offline
+        gone.publish(tp.topic("1", "status"), json.dumps(
+            {"online": False, "belt": "1", "reason": "agent lost"}), 1,
+            retain=True).wait_for_publish(10)
+        gone.disconnect()
+        gone.loop_stop()
+        with fleet.client() as c:
+            assert c.wait_status(["1"], 30.0)["1"]["online"] is False
+            sent = []
+            c.send = lambda belt, fields, leaf="cmd": sent.append(fields) or ("r", Event())
+            result = c.upload(shaper, "1", timeout_s=0.5)
+            assert not result.ok and result.detail == "offline (agent lost)"
+            result = c.upload(shaper, "2", timeout_s=0.5)  # belt 2 never had an agent
+            assert not result.ok and "never seen" in result.detail
+            assert sent == []

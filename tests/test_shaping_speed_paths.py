@@ -70,6 +70,32 @@ def test_the_vertex_proof_only_claims_what_is_true(modes):
     assert not lp.last_tap_needed(A, b, x)
 
 
+
+def test_the_vertex_proof_on_one_row_and_the_dc_row_is_the_interval_test():
+    # A = [v; 1], b = [b0; 1]: h >= 0 on columns j < L - 1 exists iff b0 lies within
+    # [min v_j, max v_j] over them. Every vertex of two columns i < L - 1 bracketing b0: the
+    # proof claims only what the interval says, and claims it whenever it holds
+    rng = np.random.default_rng(7)
+    claimed = refused = 0
+    for v in [np.array([0.0, 0.2, 0.4, 0.6, 1.0]), *rng.uniform(-1, 1, (30, 6))]:
+        A = np.vstack([v, np.ones(v.size)])
+        for last, i in itertools.combinations(range(v.size), 2):
+            last, i = max(last, i), min(last, i)
+            for w in (0.1, 0.5, 0.9):
+                b0 = v[i] + w * (v[last] - v[i])
+                h = np.zeros(v.size)
+                h[last], h[i] = w, 1 - w
+                lo, hi = v[:last].min(), v[:last].max()
+                shorter = lo - 1e-9 <= b0 <= hi + 1e-9
+                clear = min(abs(b0 - lo), abs(b0 - hi)) > 1e-6  # not on the interval's end
+                got = lp.last_tap_needed(A, np.array([b0, 1.0]), h)
+                assert not (got and shorter), (v, i, last, w)
+                if clear and not shorter:
+                    assert got, (v, i, last, w)
+                claimed, refused = claimed + got, refused + (not got)
+    assert claimed > 50 and refused > 50
+
+
 @settings(max_examples=10, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow])
 @given(modes_tuples())

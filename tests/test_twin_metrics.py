@@ -41,6 +41,20 @@ def test_facing_error_of_a_belt_at_rest_is_the_angle_between(paper, belt_deg, vi
     assert m.torsion_peak_deg < 1e-3 and m.twist_peak_deg < 1e-3 and m.nutation_peak_deg < 1e-3
 
 
+def test_facing_error_spread_evenly_has_the_percentile_and_rms_of_a_uniform_ramp(paper):
+    # a belt at rest at 0° and a bearing sweeping 0 .. -D evenly: |e| is the ramp k·D/(N − 1),
+    # whose 95th percentile (linear interpolation) is 0.95·D and whose rms is
+    # D/(N − 1)·√((N − 1)(2N − 1)/6)
+    t = ticks(2.0)
+    n, d_deg = t.size, 40.0
+    bearing = -np.linspace(0.0, d_deg, n) * DEG
+    res = simulate(paper, hold(0.0), t[-1], dt_out_s=0.01)
+    m = measure("ramp", res, bearing, np.ones(n, dtype=int))
+    assert m.facing_p95_deg == pytest.approx(0.95 * d_deg, abs=0.01)
+    assert m.facing_rms_deg == pytest.approx(
+        d_deg / (n - 1) * math.sqrt((n - 1) * (2 * n - 1) / 6), abs=0.01)
+
+
 @pytest.mark.parametrize("delay_s", [0.0, 0.37, 1.25])
 def test_the_lag_of_a_delayed_step_is_its_delay(delay_s):
     t = ticks(10.0)
