@@ -1,5 +1,6 @@
 """The agent's per-frame checks on their own: the clock offset against a brute-force window
-minimum, the payload's characters against a byte-by-byte classification."""
+minimum, the payload's characters against a byte-by-byte classification, and which frames reach
+the board (each once, in order, none late) on a clock of the test's own."""
 
 from types import SimpleNamespace
 
@@ -62,3 +63,11 @@ def test_each_target_reaches_the_board_once_in_order_and_never_late(monkeypatch)
     want = sum(f for _, _, f in frames)
     assert (a.count.forwarded, a.count.stale) == (want, len(frames) - want)
     assert a.board.frames == want
+    # the board busy (a command in progress): frames wait in the queue, a late one never joins
+    # them (it would push out a good one)
+    with a._io:
+        for k, (sent, transit) in enumerate([(1002.0, 0.01), (1002.5, 1.01), (1003.6, 0.01)]):
+            clock[0] = sent + transit
+            a._on_target(tp.parse_target(tp.encode_target(round(sent * 1e6), 100 + k, 10.0)))
+    assert [t.seq for t, _, _ in a._targets] == [100, 102]
+    assert a.count.stale == len(frames) - want + 1
