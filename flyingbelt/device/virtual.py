@@ -19,8 +19,13 @@ BINARY = BUILD_DIR / "fb_virtual_board"
 
 
 def _sources() -> list[Path]:
-    return [*HOST_DIR.glob("*.cpp"), *HOST_DIR.glob("*.h"), HOST_DIR / "CMakeLists.txt",
-            *(REPO_ROOT / "firmware" / "core").glob("*")]
+    """Every file the host build compiles: the core, the sketch and its host stand-ins."""
+    firmware = REPO_ROOT / "firmware"
+    dirs = (HOST_DIR, HOST_DIR / "arduino", HOST_DIR / "wifi_secrets", firmware / "core",
+            firmware / "flyingbelt")
+    code = [p for d in dirs for p in d.iterdir()
+            if p.suffix in (".cpp", ".h", ".ino") and p.is_file()]
+    return [*code, HOST_DIR / "CMakeLists.txt"]
 
 
 def build(force: bool = False) -> Path:
