@@ -3,20 +3,11 @@
 // another), the rest is the payload, split into messages at 0xff. Invariants: every ack is
 // "<req> " and a whole, checksummed reply line; no crash, no undefined behaviour (ASan, UBSan).
 #include "flyingbelt.ino"
-#include "fake_mqtt.h"
-#include "ota_board.h"
-#include "sketch_harness.h"
+#include "wifi_harness.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const char* leaves[] = {"cmd", "ota", "target", "status"};
-  host_board::set_flash("");
-  host_board::set_ota("");
-  host_board::install_factory(fb::kFirmwareVersion);
-  host_board::boot();
-  fake_mqtt::set_wifi(true);
-  fake_mqtt::set_broker(true);
-  harness::power_on();
-  harness::run_for_us(20000);
+  harness::power_on_connected();
   fake_mqtt::published().clear();
   const std::string topic = std::string("flyingbelt/belt/3/") + leaves[size > 0 ? data[0] % 4 : 0];
   size_t start = 1;

@@ -4,24 +4,12 @@
 // lines, refuses what the agent refuses (same codes), drops replayed targets, and reconnects
 // only while the stage stands still.
 #include "flyingbelt.ino"
-#include "fake_mqtt.h"
-#include "ota_board.h"
-#include "sketch_harness.h"
+#include "wifi_harness.h"
 
 using fake_mqtt::published;
 
 static const std::string kRoot = "flyingbelt/belt/3/";
 
-static void fresh() {
-  host_board::set_flash("");
-  host_board::set_ota("");
-  host_board::install_factory(fb::kFirmwareVersion);
-  host_board::boot();
-  fake_mqtt::set_wifi(true);
-  fake_mqtt::set_broker(true);
-  harness::power_on();
-  harness::run_for_us(20000);  // loop(): the transport connects
-}
 
 static std::string ack_for(const std::string& leaf, const std::string& payload) {
   published().clear();
@@ -62,12 +50,12 @@ static void test_same_replies_as_serial() {
       "IDLE 12.5 3", "LIMITS -90 90 120 500", "UB 3 deadbeef", "UC 0 3f800000", "UE",
       "STOP", "STATUS", "IDLE 999 1", "UB 1 3f800000"};
   std::vector<std::string> serial, mqtt;
-  fresh();
+  harness::power_on_connected();
   for (const auto& l : lines) {
     std::string r = harness::ask(l);
     serial.push_back(r.substr(0, r.size() - 1));  // without the '\n'
   }
-  fresh();
+  harness::power_on_connected();
   int n = 0;
   for (const auto& l : lines) {
     const std::string req = "tools-1:" + std::to_string(++n);
@@ -82,7 +70,7 @@ static void test_same_replies_as_serial() {
 }
 
 static void test_refusals() {
-  fresh();
+  harness::power_on_connected();
   const std::string home = harness::with_checksum("HOME");
   struct { std::string leaf, payload, want; } cases[] = {
       {"cmd", "r:1 HOME", "r:1 ERR 20 PAYLOAD"},                      // no checksum
@@ -108,7 +96,7 @@ static void test_refusals() {
 }
 
 static void test_targets_and_reconnect() {
-  fresh();
+  harness::power_on_connected();
   CHECK(ack_for("cmd", "c:1 " + harness::with_checksum("IDLE 0 2")).rfind("c:1 OK IDLE", 0) == 0);
   CHECK(ack_for("cmd", "c:2 " + harness::with_checksum("HOME")).rfind("c:2 OK HOME", 0) == 0);
   for (int k = 0; k < 2000 && controller.state() == fb::State::kHoming; ++k)
@@ -144,7 +132,7 @@ static void test_targets_and_reconnect() {
 
 // An update over WiFi: the ack of OR and a retained "restarting" status go out, then the restart.
 static void test_update_over_wifi() {
-  fresh();
+  harness::power_on_connected();
   const auto img = host_board::make_image("2.0.0", "flyingbelt", std::vector<uint8_t>(200, 7));
   fb::Sha256 h;
   h.update(img.data(), img.size());

@@ -289,16 +289,7 @@ class BeltClient:
                 return self._upload_strategy(shaper)
             shaper = shaper.shapers[0]  # one class: the single shaper's upload (any board)
         self.check_uploadable(shaper)
-        lines = upload_lines(shaper.taps, shaper.ts_s)
-        for attempt in (0, 1):
-            try:
-                for line in lines:
-                    self._ok(self._exchange(line), line)
-                break
-            except _LINK_FAULTS:
-                if attempt:
-                    raise
-                self._reopen()
+        self._send_upload(upload_lines(shaper.taps, shaper.ts_s))
         st = self.status()
         crc = crc32_of_taps(shaper.taps)
         if int(st["crc"], 16) != crc or int(st["taps"]) != shaper.n:
@@ -319,6 +310,8 @@ class BeltClient:
         return crc32_of_taps(all_taps(strategy))
 
     def _send_upload(self, lines: list[bytes]) -> None:
+        """Every line acknowledged; a link fault reopens (HELLO voids the staged part) and
+        sends them all again, once."""
         for attempt in (0, 1):
             try:
                 for line in lines:
