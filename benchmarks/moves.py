@@ -1,10 +1,10 @@
 """Move-aware shaping measured on the nonlinear model through the stepper model (the firmware's
 follower at 180°/s, 720°/s²): settle time against move size for constant velocity, h2, h2_turns,
-move_aware, move_aware_robust, move_aware_direct and move_aware_minimax (the default); the 180°
-residual vs constant velocity; belts whose true frequencies are ±5 % off the design; targets that
-arrive mid-move (and a visitor-tracking sequence); the minimax class's length scan, with and
-without the stage's limits; and the design wall time (median of 3, with the plain H2 design as the
-baseline, median of 5).
+move_aware (the board's default), move_aware_robust, move_aware_direct and move_aware_minimax;
+the 180° residual vs constant velocity; belts whose true frequencies are ±5 % off the design;
+targets that arrive mid-move (and a visitor-tracking sequence); the minimax class's length scan,
+with and without the stage's limits; and the design wall time (median of 3, with the plain H2
+design as the baseline, median of 5).
 
 Run: .venv/bin/python benchmarks/moves.py   (about 7 min here)
 """
@@ -130,7 +130,7 @@ def scan(belt, modes) -> None:
         s = single(shaper, "minimax")
         nominal = sweeps.settle_move(belt, s, math.pi)
         rob = sweeps.true_frequencies(belt, {"m": s}, [0.95, 1.05])["m"]
-        mark = " (the default)" if n == MINIMAX_TAPS else ""
+        mark = " (move_aware_minimax)" if n == MINIMAX_TAPS else ""
         print(f"{n:4d} | {worst:.3f} | {worst_free:.3f} | {_s(nominal.settle_s)} | "
               f"{nominal.torsion_pkpk_deg:.2f} / " + " / ".join(
                   f"{m.torsion_pkpk_deg:.2f}" for _, m in rob) + mark)

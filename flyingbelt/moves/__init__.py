@@ -5,10 +5,10 @@
 * ``classes``: one move class's turn-robust shaper (a turn node placed for its moves).
 * ``direct``: a class shaper from the swing's own conditions, within the stage's limits.
 * ``minimax``: a class shaper whose worst swing over ±5 % in the swing frequency is smallest,
-  within the stage's limits (the default's large class).
+  within the stage's limits (``move_aware_minimax``'s large class).
 * ``strategy``: ``MoveStrategy`` (shapers + edges), ``single``, ``move_aware``,
-  ``move_aware_direct``, ``move_aware_minimax`` and ``best`` (the default).
-* ``paper_row``: the default's row in ``flyingbelt reproduce``'s table.
+  ``move_aware_direct``, ``move_aware_minimax`` and ``best`` (the best for a single move).
+* ``paper_row``: ``move_aware_minimax``'s row in ``flyingbelt reproduce``'s table.
 * ``sweeps``: the settle curve, true-frequency and streamed-target figures.
 * ``settle``: when a move has settled.
 * ``evaluate``: moves on the nonlinear model through the stepper model.

@@ -18,7 +18,7 @@ the rounded reference's first difference, off the smooth one by < 1 step, so the
 step per tick of margin (m_v = 49/50 at 180°/s, 10 000 steps/rev, 10 ms); its change is a second
 difference, off by < 2 steps, and a_max·Ts² is 2 steps at 720°/s², so m_a = ½ (the rounded
 change is then < 3 steps: at most 2). With all of a_max the follower falls back to its
-trapezoid (242 ticks, 8° of lag on the default class). The taps are piecewise linear between
+trapezoid (242 ticks, 8° of lag on the 633-tap class). The taps are piecewise linear between
 knots every ``step`` taps (a quarter of the unknowns; a finer grid gained nothing here). Each
 iteration linearises the integrals at the current taps (``moves.swing``), bounds each |I| by a
 regular octagon's support lines, and solves the LP (HiGHS) within a trust region that grows or

@@ -1,8 +1,9 @@
 """A move-aware strategy: K shapers and the K − 1 move sizes that separate them.
 
-The default, ``best`` (``move_aware_minimax``): the plain H2 shaper up to 60° and the minimax
-class (``moves.minimax``) above, the fastest found whose 180° move stays within 1° with the true
-frequencies ±5 % off.
+``best`` (``move_aware_minimax``): the plain H2 shaper up to 60° and the minimax class
+(``moves.minimax``) above, the fastest found whose single 180° move stays within 1° with the
+true frequencies ±5 % off. (The board's default, ``move_aware``, is chosen on the digital twin:
+``flyingbelt.device.strategies``.)
 
 ``move_aware``: the paper's H2 shaper for increments up to ``edge`` (60°: there its turn
 residual is ≤ 0.024 per metre of CoM offset, ~0.25° of α − ε2), and one turn-robust class

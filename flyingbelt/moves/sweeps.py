@@ -31,8 +31,8 @@ NAMES = ("constant_velocity", "h2", "h2_turns", "move_aware", "move_aware_minima
 
 def strategies(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15, robust: bool = False,
                direct: bool = False) -> dict:
-    """The strategies compared: {name: "constant_velocity" | MoveStrategy}, the last the
-    default (``move_aware_minimax``, ``strategy.best``); with ``robust`` also
+    """The strategies compared: {name: "constant_velocity" | MoveStrategy}, the last
+    ``move_aware_minimax`` (``strategy.best``); with ``robust`` also
     ``move_aware_robust`` (its large class ZVDD on the torsion), with ``direct`` also
     ``move_aware_direct`` (its large class from ``moves.direct``)."""
     extra = {"move_aware_robust": move_aware(modes, ts_s, s_f, order=2)} if robust else {}
