@@ -1,9 +1,11 @@
 """Move-aware shaping measured on the nonlinear model through the stepper model (the firmware's
 follower at 180°/s, 720°/s²): settle time against move size for constant velocity, h2, h2_turns,
-move_aware (the board's default), move_aware_robust, move_aware_direct and move_aware_minimax;
+move_aware, move_aware_robust, move_aware_direct, move_aware_minimax and move_aware_gentle (the
+board's default);
 the 180° residual vs constant velocity; belts whose true frequencies are ±5 % off the design;
 targets that arrive mid-move (and a visitor-tracking sequence); the minimax class's length scan,
-with and without the stage's limits; and the design wall time (median of 3, with the plain H2
+with and without the stage's limits, and at 5.4 s against the stage's acceleration; and the
+design wall time (median of 3, with the plain H2
 design as the baseline, median of 5).
 
 Run: .venv/bin/python benchmarks/moves.py   (about 7 min here)
@@ -20,14 +22,18 @@ from tqdm import tqdm
 from flyingbelt import load_belt, quick
 from flyingbelt.model.linear import linearize
 from flyingbelt.moves import sweeps
-from flyingbelt.moves.minimax import FACTORS, Limits, design_minimax
-from flyingbelt.moves.strategy import MINIMAX_TAPS, best, move_aware, single
+from flyingbelt.moves.deflection import participations
+from flyingbelt.moves.minimax import FACTORS, Limits, design_minimax, worst_swing
+from flyingbelt.moves.strategy import MINIMAX_TAPS, best, move_aware, move_aware_gentle, single
 from flyingbelt.shaping import design
 from flyingbelt.units import DEG
 
 MOVES = [1, 2, 5, 10, 15, 20, 25, 30, 35, 40, 45, 50, 55, 60, 65, 70, 80, 90, 100, 110, 120, 135,
          150, 165, 180]
-DEFAULT = "move_aware_minimax"
+DEFAULT = "move_aware_minimax"  # the best for a single move
+ROUTED = ("move_aware", DEFAULT, "move_aware_gentle")
+#: The stage's acceleration [deg/s²] for the 5.4 s scan (the firmware's default is 720).
+ACCELERATIONS = (720, 1440, 2880, 7200)
 SCAN_TAPS = [541, 581, 621, 633, 661]
 #: A visitor walking round (targets every 0.5 s, 10° apart: the small class), then someone
 #: appearing on the other side (a 180° increment: the large class).
@@ -41,10 +47,14 @@ def _s(v: float) -> str:
 def main() -> None:
     warnings.simplefilter("ignore")
     belt = load_belt()
-    modes = linearize(belt).modal_set()
+    lin = linearize(belt)
+    modes = lin.modal_set()
+    weights = participations(lin, modes)
+
     def fresh():
         best.cache_clear()
-        return sweeps.strategies(modes, robust=True, direct=True)
+        move_aware_gentle.cache_clear()
+        return sweeps.strategies(modes, robust=True, direct=True, weights=weights)
 
     t_design, strats = median_time(fresh, runs=1 if quick() else 3)
     t_h2, _ = median_time(lambda: design(modes, 0.01, 0.15))
@@ -68,13 +78,13 @@ def main() -> None:
         print(f"{d:10g} | " + " | ".join(f"{c:>17}" for c in cells))
     h2_len = strats["h2"].shapers[0].duration_s
     small = [i for i, d in enumerate(moves) if d <= 45]
-    worst_small = {n: max(curve[n][i].settle_s for i in small) for n in ("move_aware", DEFAULT)}
+    worst_small = {n: max(curve[n][i].settle_s for i in small) for n in ROUTED}
     i180 = moves.index(180)
     shaped_names = [n for n in strats if n != "constant_velocity"]
     cv = curve["constant_velocity"][i180].torsion_pkpk_deg
     for n, w in worst_small.items():
         print(f"\nmoves ≤ 45°: {n} settles by {_s(w)} s (goal ≤ the H2 length {h2_len:.2f} s)")
-    for n in ("move_aware", DEFAULT):
+    for n in ROUTED:
         never = [moves[i] for i, m in enumerate(curve[n]) if math.isinf(m.settle_s)]
         print(f"moves that never settle under {n}: {never or 'none'}")
     for n in shaped_names:
@@ -110,6 +120,7 @@ def main() -> None:
           f"α − ε2 and {m.twist_pkpk_deg:.2f}° twist (settles {_s(m.settle_s)} s): its steeper "
           f"taps exceed what the follower tracks at 720°/s²")
     scan(belt, modes)
+    acceleration_scan(modes)
     print(f"move_aware's router: {ma.taps_per_tick} multiply-adds per tick at most "
           f"({np.sum([s.n for s in ma.shapers]) * 4 / 1024:.1f} KiB of float32 taps)")
 
@@ -134,6 +145,23 @@ def scan(belt, modes) -> None:
         print(f"{n:4d} | {worst:.3f} | {worst_free:.3f} | {_s(nominal.settle_s)} | "
               f"{nominal.torsion_pkpk_deg:.2f} / " + " / ".join(
                   f"{m.torsion_pkpk_deg:.2f}" for _, m in rob) + mark)
+
+
+def acceleration_scan(modes) -> None:
+    """What a 541-tap (5.4 s) minimax class leaves at 180° if the stage could accelerate more,
+    with the torsion ZVD (order 1) and ZVDD (order 2): its worst and nominal |I±|."""
+    print(f"\n541 taps (5.4 s) against the stage's acceleration (180°/s; the design uses the "
+          f"rounding's share of it, Limits.a_margin): worst |I±| over ω_s × {FACTORS} / at ω_s "
+          "(α − ε2 pk-pk ≈ 22°·|I|; ≤ 1° at ±5 % and 100× below constant velocity need about "
+          "0.045 / 0.022)")
+    for a in tqdm(ACCELERATIONS, desc="acceleration scan", file=sys.stderr):
+        lim = Limits(180 * DEG, a * DEG)
+        cells = []
+        for order in (1, 2):
+            shaper, worst = design_minimax(modes, 0.01, 541, math.pi, lim, torsion_order=order)
+            nominal = worst_swing(shaper.taps, 0.01, math.pi, [modes[0].omega])
+            cells.append(f"torsion order {order}: {worst:.4f} / {nominal:.4f}")
+        print(f"  {a:5d}°/s² (uses {lim.a_margin(0.01) * a:.0f}): " + "; ".join(cells))
 
 
 if __name__ == "__main__":

@@ -16,6 +16,7 @@ from tqdm import tqdm
 
 from flyingbelt import load_belt, quick
 from flyingbelt.model.linear import linearize
+from flyingbelt.moves.deflection import participations
 from flyingbelt.twin.belt import simulate_belt
 from flyingbelt.twin.firmware import run_board, stage_angle
 from flyingbelt.twin.run import TwinConfig, perceive
@@ -30,6 +31,7 @@ def main() -> None:
     belt = load_belt()
     lin = linearize(belt)
     modes = lin.modal_set()
+    weights = participations(lin, modes)
     cfg = TwinConfig(duration_s=duration)
     t0 = time.perf_counter()
     _, records, t, _, _, _ = perceive(cfg, progress=True)
@@ -39,7 +41,7 @@ def main() -> None:
           f"{t_vision:.1f} s ({len(records) / t_vision:.0f} frames/s)")
     simulate_belt(belt, np.zeros(100))  # load the generated code first
     for name in tqdm(DEFAULT, desc="strategies", file=sys.stderr):
-        strategy = build(name, modes)
+        strategy = build(name, modes, weights=weights)
         t_fw, (motor, what) = median_time(lambda s=strategy: run_board(s, targets), runs)
         alpha = stage_angle(motor)
         t_nl, (res, _) = median_time(lambda a=alpha: simulate_belt(belt, a), runs)

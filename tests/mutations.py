@@ -323,6 +323,20 @@ MUTATIONS: list[Mutation] = [
     m("crowd-belts-half-apart", "twin", "flyingbelt/twin/crowd.py",
       "            if math.dist(a, b) < 2 * r:\n", "            if math.dist(a, b) < r:\n",
       ("test_twin_crowd.py",), "two belts' keep-out circles may overlap"),
+    # -- gentle moves ------------------------------------------------------------------------
+    m("gentle-no-half-way", "moves", "flyingbelt/moves/gentle.py",
+      "np.concatenate([dx, dx, [-0.5]", "np.concatenate([dx, dx, [0.0]",
+      ("test_moves_gentle.py",), "the gentle class need not be half-way by its time"),
+    m("gentle-loose-swing", "moves", "flyingbelt/moves/gentle.py",
+      "rhs.append(e - np.real", "rhs.append(3 * e - np.real",
+      ("test_moves_gentle.py",), "the swing cuts allow three times the bound"),
+    m("deflection-weights-ignored", "moves", "flyingbelt/moves/deflection.py",
+      "if weights is None else np.asarray(weights, float)",
+      "if True else np.asarray(weights, float)",
+      ("test_moves_deflection.py",), "the belt's participations are ignored"),
+    m("deflection-step-not-ramp", "moves", "flyingbelt/moves/deflection.py",
+      "U=np.minimum(t / ts_s, 1.0)", "U=np.ones_like(t)",
+      ("test_moves_deflection.py",), "the stage jumps instead of moving over the tick"),
 ]
 
 

@@ -74,10 +74,9 @@ def test_the_firmware_default_header_is_generated_from_the_default_file():
 
 @pytest.mark.skipif(quick(), reason="designs for ~30 s (FLYINGBELT_QUICK=0 runs it)")
 def test_the_default_file_is_the_best_strategy_designed_for_the_paper_belt():
-    from flyingbelt.device.strategies import DEFAULT_STRATEGY, build_strategy
-    from flyingbelt.shaping import paper_modes
+    from flyingbelt.device.strategies import DEFAULT_STRATEGY, design_default
 
-    fresh = build_strategy(DEFAULT_STRATEGY, paper_modes())
+    fresh = design_default()
     stored = default_strategy()
     assert stored.name == DEFAULT_STRATEGY and stored.edges_rad == fresh.edges_rad
     for a, b in zip(stored.shapers, fresh.shapers, strict=True):

@@ -67,6 +67,17 @@ def _classic(args, sf_given: bool):
     return Shaper(shaper.taps, args.ts, modes, shaper.kind)
 
 
+def _weights(belt: str | None, modes) -> tuple[float, ...] | None:
+    """The modes' participations in α − ε2 from the belt's linear model (None: no belt)."""
+    if belt is None:
+        return None
+    from flyingbelt.model.linear import linearize
+    from flyingbelt.moves.deflection import participations
+    from flyingbelt.params import load_belt
+
+    return participations(linearize(load_belt(belt)), modes)
+
+
 def _strategy(args) -> int:
     """``--strategy NAME``: the move-aware strategy (or one shaper) as a coefficient file."""
     from flyingbelt.device.strategies import build_strategy
@@ -77,7 +88,8 @@ def _strategy(args) -> int:
         if getattr(args, attr) not in (None, False):
             raise ValueError(f"--strategy {args.strategy} cannot be combined with {flag}")
     modes = _swing_named(_design_modes(args))
-    strategy = build_strategy(args.strategy, modes, args.ts, 0.15 if args.sf is None else args.sf)
+    strategy = build_strategy(args.strategy, modes, args.ts, 0.15 if args.sf is None else args.sf,
+                              _weights(args.belt, modes))
     if args.output:
         save_strategy(strategy, args.output)
     for j, s in enumerate(strategy.shapers):  # each class must fit the board, as one shaper
@@ -111,6 +123,9 @@ def cmd_design(args) -> int:
     from flyingbelt.shaping.turns import design_for_turns, swing_omegas, worst_turn_residual
     from flyingbelt.units import DEG
 
+    if args.belt is not None and args.strategy != "move_aware_gentle":
+        raise ValueError("--belt weighs the gentle class's deflection: it goes with "
+                         "--strategy move_aware_gentle only")
     if args.strategy:
         return _strategy(args)
     worst = None
@@ -196,11 +211,15 @@ def register(sub) -> None:
                         "design, digitized onto the Ts grid (ei, 2hei, 3hei: extra-insensitive, "
                         "5 %% tolerance, exact for any damping)")
     p.add_argument("--strategy", choices=["h2", "h2_turns", "move_aware", "move_aware_direct",
-                                          "move_aware_minimax"],
+                                          "move_aware_minimax", "move_aware_gentle"],
                    help="a move-aware strategy instead of one shaper: each target increment "
                         "goes by its size to one of its shapers (h2, h2_turns: one shaper for "
-                        "every move; move_aware (the board's default), move_aware_direct, "
-                        "move_aware_minimax: H2 up to 60 deg, a turn-robust class above)")
+                        "every move; move_aware, move_aware_direct, move_aware_minimax, "
+                        "move_aware_gentle (the board's default): H2 up to 60 deg, a "
+                        "turn-robust class above)")
+    p.add_argument("--belt", metavar="TOML",
+                   help="with --strategy move_aware_gentle: the belt whose model weighs each "
+                        "mode's deflection (default: every mode alike)")
     p.add_argument("-o", "--output", metavar="XML", help="write the coefficient file")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.set_defaults(func=cmd_design)

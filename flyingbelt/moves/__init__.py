@@ -6,8 +6,12 @@
 * ``direct``: a class shaper from the swing's own conditions, within the stage's limits.
 * ``minimax``: a class shaper whose worst swing over ±5 % in the swing frequency is smallest,
   within the stage's limits (``move_aware_minimax``'s large class).
+* ``deflection``: how far the belt lags its rotor during a move, as a matrix on the taps.
+* ``gentle``: a class shaper with the least deflection while turning, half the move done early
+  (``move_aware_gentle``'s large class, the board's default: the quietest while tracking).
 * ``strategy``: ``MoveStrategy`` (shapers + edges), ``single``, ``move_aware``,
-  ``move_aware_direct``, ``move_aware_minimax`` and ``best`` (the best for a single move).
+  ``move_aware_direct``, ``move_aware_minimax``, ``move_aware_gentle`` and ``best`` (the best
+  for a single move).
 * ``paper_row``: ``move_aware_minimax``'s row in ``flyingbelt reproduce``'s table.
 * ``sweeps``: the settle curve, true-frequency and streamed-target figures.
 * ``settle``: when a move has settled.

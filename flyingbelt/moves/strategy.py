@@ -2,8 +2,11 @@
 
 ``best`` (``move_aware_minimax``): the plain H2 shaper up to 60° and the minimax class
 (``moves.minimax``) above, the fastest found whose single 180° move stays within 1° with the
-true frequencies ±5 % off. (The board's default, ``move_aware``, is chosen on the digital twin:
-``flyingbelt.device.strategies``.)
+true frequencies ±5 % off.
+
+``move_aware_gentle``: the plain H2 shaper up to 60° and the gentle class above
+(``moves.gentle``): on the digital twin the quietest while the belt tracks visitors, within
+0.3 s of H2's lag behind them — the board's default (``flyingbelt.device.strategies``).
 
 ``move_aware``: the paper's H2 shaper for increments up to ``edge`` (60°: there its turn
 residual is ≤ 0.024 per metre of CoM offset, ~0.25° of α − ε2), and one turn-robust class
@@ -24,6 +27,7 @@ import numpy as np
 from flyingbelt.modes import ModalSet
 from flyingbelt.moves.classes import design_class
 from flyingbelt.moves.direct import design_direct
+from flyingbelt.moves.gentle import GentleSpec, design_gentle
 from flyingbelt.moves.minimax import Limits, design_minimax
 from flyingbelt.moves.router import check_edges, route_filter, route_index
 from flyingbelt.shaping import Shaper, design
@@ -31,6 +35,7 @@ from flyingbelt.units import DEG
 
 DEFAULT_EDGE = 60 * DEG
 DEFAULT_SF_LARGE = 0.15
+GENTLE = GentleSpec()
 
 
 @dataclass(frozen=True)
@@ -113,6 +118,21 @@ def move_aware_minimax(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
     small = design(modes, ts_s, s_f)
     large, _ = design_minimax(modes, ts_s, n_taps, max_move_rad, Limits(*limits))
     return MoveStrategy((small, large), (edge_rad,), "move_aware_minimax")
+
+
+@functools.lru_cache(maxsize=8)
+def move_aware_gentle(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
+                      edge_rad: float = DEFAULT_EDGE, weights: tuple[float, ...] | None = None,
+                      limits: tuple[float, float] = (180 * DEG, 720 * DEG),
+                      spec: GentleSpec = GENTLE) -> MoveStrategy:
+    """K = 2: the plain H2 shaper up to ``edge_rad``; above it the gentle class
+    (``moves.gentle``: the belt's deflection during the turn made smallest, half the move done
+    by 2.7 s, the swing of moves of 60°..180° within |I| ≤ 0.07 for swing frequencies ±5 %).
+    ``weights``: the modes' participations in α − ε2 (``moves.deflection.participations``;
+    default: alike). Cached: its design takes about 20 s."""
+    small = design(modes, ts_s, s_f)
+    large, _ = design_gentle(modes, ts_s, Limits(*limits), spec, weights)
+    return MoveStrategy((small, large), (edge_rad,), "move_aware_gentle")
 
 
 @functools.lru_cache(maxsize=8)

@@ -19,20 +19,29 @@ from flyingbelt.moves.evaluate import (
     step_targets,
 )
 from flyingbelt.moves.settle import MoveSettle, move_settle
-from flyingbelt.moves.strategy import MoveStrategy, best, move_aware, move_aware_direct, single
+from flyingbelt.moves.strategy import (
+    MoveStrategy,
+    best,
+    move_aware,
+    move_aware_direct,
+    move_aware_gentle,
+    single,
+)
 from flyingbelt.params import BeltParams
 from flyingbelt.planning import stepper
 from flyingbelt.shaping import design
 from flyingbelt.shaping.turns import design_for_turns
 from flyingbelt.units import DEG
 
-NAMES = ("constant_velocity", "h2", "h2_turns", "move_aware", "move_aware_minimax")
+NAMES = ("constant_velocity", "h2", "h2_turns", "move_aware", "move_aware_minimax",
+         "move_aware_gentle")
 
 
 def strategies(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15, robust: bool = False,
-               direct: bool = False) -> dict:
-    """The strategies compared: {name: "constant_velocity" | MoveStrategy}, the last
-    ``move_aware_minimax`` (``strategy.best``); with ``robust`` also
+               direct: bool = False, weights: tuple[float, ...] | None = None) -> dict:
+    """The strategies compared: {name: "constant_velocity" | MoveStrategy}, with
+    ``move_aware_minimax`` (``strategy.best``) and ``move_aware_gentle`` (its deflection
+    weighted by ``weights``, the modes' participations) last; with ``robust`` also
     ``move_aware_robust`` (its large class ZVDD on the torsion), with ``direct`` also
     ``move_aware_direct`` (its large class from ``moves.direct``)."""
     extra = {"move_aware_robust": move_aware(modes, ts_s, s_f, order=2)} if robust else {}
@@ -42,7 +51,8 @@ def strategies(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15, robust: b
             "h2": single(design(modes, ts_s, s_f), "h2"),
             "h2_turns": single(design_for_turns(modes, ts_s, s_f, math.pi, 0.02), "h2_turns"),
             "move_aware": move_aware(modes, ts_s, s_f), **extra,
-            "move_aware_minimax": best(modes, ts_s)}
+            "move_aware_minimax": best(modes, ts_s),
+            "move_aware_gentle": move_aware_gentle(modes, ts_s, s_f, weights=weights)}
 
 
 def settle_curve(params: BeltParams, strats: dict, moves_deg, t_end_s: float = 20.0,

@@ -13,6 +13,7 @@ from tqdm.auto import tqdm
 from flyingbelt.fleet.installation import Belt
 from flyingbelt.model.linear import linearize
 from flyingbelt.model.simulate import SimResult
+from flyingbelt.moves.deflection import participations
 from flyingbelt.params import BeltParams, load_belt
 from flyingbelt.twin import scene
 from flyingbelt.twin.belt import simulate_belt
@@ -123,13 +124,15 @@ def run_twin(cfg: TwinConfig = TwinConfig(), params: BeltParams | None = None,
     crowd, records, t, _, _, camera = perceive(cfg, progress)
     belts = belts_of(cfg)
     targets = belt_targets(records, camera, belts, t, cfg.vision_delay_s)
-    modes = linearize(params).modal_set()
+    lin = linearize(params)
+    modes = lin.modal_set()
+    weights = participations(lin, modes)
     runs = {}
     jobs = [(name, b) for name in cfg.strategies for b in belts]
     built = {}
     for name, belt in tqdm(jobs, desc="belts x strategies", disable=not progress):
         if name not in built:
-            built[name] = build(name, modes)
+            built[name] = build(name, modes, weights=weights)
         strategy = built[name]
         bearing, who, _ = followed_truth(crowd, t, camera, (belt.x_m, belt.y_m))
         motor, what = run_board(strategy, targets[belt.id], cfg.board)

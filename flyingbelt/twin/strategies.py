@@ -13,7 +13,7 @@ from flyingbelt.moves.strategy import MoveStrategy, single
 from flyingbelt.shaping import Shaper
 
 NAMES = ("none", *STRATEGIES)
-NEW = "move_aware_minimax"
+NEW = "move_aware_gentle"
 DEFAULT = ("none", "h2", "h2_turns", NEW)
 
 
@@ -28,9 +28,11 @@ def check_names(names) -> tuple[str, ...]:
     return names
 
 
-def build(name: str, modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15) -> MoveStrategy:
-    """The named strategy for ``modes`` (K = 1 for all but the move-aware ones)."""
+def build(name: str, modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
+          weights: tuple[float, ...] | None = None) -> MoveStrategy:
+    """The named strategy for ``modes`` (K = 1 for all but the move-aware ones); ``weights``:
+    the modes' participations in the belt's α − ε2 (``moves.deflection.participations``)."""
     check_names([name])
     if name == "none":
         return single(Shaper(np.array([1.0]), ts_s, None, "none"), "none")
-    return build_strategy(name, modes, ts_s, s_f)
+    return build_strategy(name, modes, ts_s, s_f, weights)

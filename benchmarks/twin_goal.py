@@ -1,0 +1,88 @@
+"""The digital twin's goal on several scenes: is the board's default the quietest while the belt
+tracks visitors (α − ε2 and twist, rms and peak), within 0.3 s of h2's lag? And why the gentle
+class's half-way time is 2.7 s: the same class designed to be half-way by 2.6–3.0 s, with lag
+traded against vibration (``--sweep``).
+
+Run: .venv/bin/python benchmarks/twin_goal.py [--seeds 0 1 2] [--sweep]   (about 2 min; the
+sweep adds about 3 min)
+"""
+
+import argparse
+import sys
+import warnings
+
+from tqdm import tqdm
+
+from flyingbelt import load_belt
+from flyingbelt.model.linear import linearize
+from flyingbelt.moves.deflection import participations
+from flyingbelt.moves.gentle import GentleSpec
+from flyingbelt.moves.strategy import move_aware_gentle
+from flyingbelt.twin.belt import simulate_belt
+from flyingbelt.twin.firmware import run_board, stage_angle
+from flyingbelt.twin.metrics import measure
+from flyingbelt.twin.run import TwinConfig, belts_of, perceive
+from flyingbelt.twin.strategies import NEW, build
+from flyingbelt.twin.targets import belt_targets
+
+OTHERS = ("h2", "h2_turns", "move_aware")
+FIGURES = ("torsion_rms_deg", "torsion_peak_deg", "twist_rms_deg", "twist_peak_deg")
+LAG_BUDGET_S = 0.3
+
+
+def scene(seed: int):
+    """The 60 s scene's targets and ground truth for the belt under the camera."""
+    cfg = TwinConfig(seed=seed)
+    _, records, t, bearing, who, camera = perceive(cfg, progress=False)
+    belt = belts_of(cfg)[0]
+    return belt_targets(records, camera, [belt], t, cfg.vision_delay_s)[belt.id], bearing, who
+
+
+def metrics(params, strategy, name, targets, bearing, who):
+    motor, _ = run_board(strategy, targets)
+    res, _ = simulate_belt(params, stage_angle(motor))
+    return measure(name, res, bearing, who)
+
+
+def verdict(rows: dict) -> str:
+    new, h2 = rows[NEW], rows["h2"]
+    best = [f for f in FIGURES if all(getattr(new, f) <= getattr(rows[o], f) for o in OTHERS)]
+    lag = new.lag_s - h2.lag_s
+    return (f"{NEW} best on {len(best)} of 4 ({', '.join(best) or 'none'}); lag {lag:+.2f} s "
+            f"against h2 ({'within' if lag <= LAG_BUDGET_S else 'over'} {LAG_BUDGET_S} s)")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    ap.add_argument("--sweep", action="store_true", help="the gentle class's half-way time")
+    args = ap.parse_args()
+    warnings.simplefilter("ignore")
+    params = load_belt()
+    lin = linearize(params)
+    modes = lin.modal_set()
+    weights = participations(lin, modes)
+    strategies = {n: build(n, modes, weights=weights) for n in (*OTHERS, NEW)}
+    print("strategy | α − ε2 rms / peak [°] | twist rms / peak [°] | nutation rms [°] | lag [s]")
+    for seed in tqdm(args.seeds, desc="scenes", file=sys.stderr):
+        data = scene(seed)
+        rows = {n: metrics(params, s, n, *data) for n, s in strategies.items()}
+        print(f"seed {seed}:")
+        for n, m in rows.items():
+            print(f"  {n:>18} | {m.torsion_rms_deg:.2f} / {m.torsion_peak_deg:.2f} | "
+                  f"{m.twist_rms_deg:.2f} / {m.twist_peak_deg:.2f} | {m.nutation_rms_deg:.3f} | "
+                  f"{m.lag_s:.2f}")
+        print(f"  {verdict(rows)}")
+    if args.sweep:
+        data = scene(args.seeds[0])
+        print(f"\nthe gentle class half-way by T (seed {args.seeds[0]}): T [s] | α − ε2 rms / "
+              "peak | twist rms / peak | lag [s]")
+        for half in tqdm((2.6, 2.7, 2.8, 3.0), desc="half-way times", file=sys.stderr):
+            s = move_aware_gentle(modes, weights=weights, spec=GentleSpec(half_s=half))
+            m = metrics(params, s, f"half {half}", *data)
+            print(f"  {half:.1f} | {m.torsion_rms_deg:.2f} / {m.torsion_peak_deg:.2f} | "
+                  f"{m.twist_rms_deg:.2f} / {m.twist_peak_deg:.2f} | {m.lag_s:.2f}")
+
+
+if __name__ == "__main__":
+    main()

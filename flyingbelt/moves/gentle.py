@@ -1,0 +1,208 @@
+"""A class shaper for the artwork's real job: large turns while the belt tracks visitors.
+
+The other classes minimise ‖h‖² (H2) or the worst swing; what the twin measures while the belt
+follows people is mostly the deflection *during* a turn (``moves.deflection``: the buckle lags a
+turning rotor by ≈ α̈/ω²), and how late the buckle gets there. Here the taps minimise that
+deflection for the class's largest move D, its energy and its peak,
+
+    min ‖D·S h‖² + w_peak·N·max_k |D·(S h)_k|²
+
+subject to
+
+* the torsion's zero-vibration conditions (ZVD order) and Σh = 1;
+* the swing of every move D_j of the class, for swing frequencies ω_s·f (f = 0.95, 1, 1.05):
+  |I±(D_j, ω_s f)| ≤ ε (``moves.swing``; ε_nominal at f = 1 if given);
+* half the move done by ``half_s`` (Σ_{k < half_s/Ts} h_k ≥ ½): the buckle's lag behind its
+  visitor is about when the turn is half done;
+* the stage's limits on the taps, with the follower's rounding margins (``minimax.Limits``).
+
+The swing integrals are not convex: each iteration linearises them at the current taps, bounds
+each |I| by a regular octagon (|I| ≤ 1.08 ε) and solves the QP (Clarabel) within a trust region
+that grows when the true merit fell and shrinks when it did not. The taps are piecewise linear
+between knots every ``step`` taps (``minimax.hat_basis``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import clarabel
+import numpy as np
+from scipy import sparse
+
+from flyingbelt.modes import ModalSet
+from flyingbelt.moves.classes import raise_orders
+from flyingbelt.moves.deflection import deflection_matrix
+from flyingbelt.moves.minimax import DIRECTIONS, FACTORS, Limits, hat_basis
+from flyingbelt.moves.swing import swing_gradients, swing_integrals
+from flyingbelt.shaping import Shaper
+from flyingbelt.shaping.conditions import equality_system
+from flyingbelt.shaping.turns import swing_omegas
+
+PENALTY = 1e3  # merit per unit of the worst |I|/ε above 1: feasibility first
+WINDOW_S = 12.0  # the deflection is counted this long from the move's start
+PEAK_STRIDE = 4  # the peak is bounded every 4th tick (40 ms ≪ the 1.7 s torsion period)
+
+
+@dataclass(frozen=True)
+class GentleSpec:
+    """What the gentle class asks for (see the module's doc)."""
+
+    n_taps: int = 701
+    half_s: float = 2.7
+    eps: float = 0.07
+    eps_nominal: float | None = None  # at f = 1 (default: eps)
+    moves_rad: tuple[float, ...] = tuple(math.radians(d) for d in (60, 90, 120, 150, 180))
+    factors: tuple[float, ...] = FACTORS
+    peak_weight: float = 0.3
+    step: int = 4
+    iters: int = 60
+
+    def eps_at(self, factor: float) -> float:
+        """The bound on |I±| at swing frequency ω_s·factor."""
+        return self.eps if factor != 1.0 or self.eps_nominal is None else self.eps_nominal
+
+    def __post_init__(self) -> None:
+        if not (self.moves_rad and all(0 < d <= 2 * math.pi for d in self.moves_rad)):
+            raise ValueError(f"moves must be in (0, 2π] rad, got {self.moves_rad}")
+        if not (self.half_s > 0 and self.eps > 0 and self.n_taps >= 2
+                and (self.eps_nominal is None or self.eps_nominal > 0)):
+            raise ValueError(f"need half_s > 0, eps > 0, eps_nominal > 0 and ≥ 2 taps, got "
+                             f"{self.half_s}, {self.eps}, {self.eps_nominal}, {self.n_taps}")
+
+
+class _Problem:
+    """The SCP's fixed parts for one spec, in the knots x (taps h = B x), the peak p and the
+    slack s of the swing cuts: the deflection G = D·S·B and the linear constraints."""
+
+    def __init__(self, modes: ModalSet, ts_s: float, spec: GentleSpec, limits: Limits,
+                 weights, swing: str) -> None:
+        n, d_max = spec.n_taps, max(spec.moves_rad)
+        if spec.half_s >= n * ts_s:
+            raise ValueError(f"half the move by {spec.half_s} s needs more than {n} taps")
+        self.ts, self.spec = ts_s, spec
+        self.basis = hat_basis(n, spec.step)
+        self.m = m = self.basis.shape[1]
+        self.g = d_max * deflection_matrix(modes, ts_s, n, WINDOW_S, weights) @ self.basis
+        w_s = min(swing_omegas(modes, swing))
+        self.pairs = [(d, w_s * f, spec.eps_at(f)) for d in spec.moves_rad for f in spec.factors]
+        torsion = ModalSet(tuple(md for md in raise_orders(modes, 1, swing)
+                                 if not md.name.startswith(swing)))
+        a_eq, self.b_eq = equality_system(torsion, n, ts_s)
+        self.a_eq = _pad(a_eq @ self.basis)
+        self.x_max = limits.v_margin(ts_s) * limits.v_max * ts_s / d_max
+        dh = limits.a_margin(ts_s) * limits.a_max * ts_s**2 / d_max
+        dx = np.full(m + 1, dh * spec.step)
+        dx[0] = dx[-1] = dh  # from and to rest: one tap
+        diff = np.eye(m + 1, m) - np.eye(m + 1, m, -1)
+        half = np.sum(self.basis[: round(spec.half_s / ts_s)], axis=0)
+        gp = self.g[::PEAK_STRIDE]
+        ones = np.ones((gp.shape[0], 1))
+        self.a_ub = np.vstack([_pad(diff), _pad(-diff), _pad(-half[None, :]),
+                               _pad(gp, -ones), _pad(-gp, -ones)])  # |Δx| ≤ dx, ½ ≤ Σ, |y| ≤ p
+        self.b_ub = np.concatenate([dx, dx, [-0.5], np.zeros(2 * gp.shape[0])])
+        self.quad = np.zeros((m + 2, m + 2))
+        self.quad[:m, :m] = 2 * self.g.T @ self.g
+        self.quad[m, m] = 2 * spec.peak_weight * self.g.shape[0]
+        self.lin = np.zeros(m + 2)
+        self.lin[m + 1] = PENALTY
+
+    def worst(self, h: np.ndarray) -> float:
+        """max |I±| / its bound over the class's moves and frequencies for taps h."""
+        return max(abs(v) / e for d, w, e in self.pairs
+                   for v in swing_integrals(h, self.ts, d, w))
+
+    def merit(self, x: np.ndarray) -> float:
+        y = self.g @ x
+        return float(y @ y + self.spec.peak_weight * y.size * np.max(np.abs(y)) ** 2
+                     + PENALTY * max(0.0, self.worst(self.basis @ x) - 1.0))
+
+    def cuts(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Re(ū·(I + ∇I·(x' − x))) ≤ ε + s for every move, frequency, ± and octagon side u."""
+        h = self.basis @ x
+        rows, rhs = [], []
+        for d, w, e in self.pairs:
+            values = swing_integrals(h, self.ts, d, w)
+            for v, g in zip(values, swing_gradients(h, self.ts, d, w), strict=True):
+                gb = g @ self.basis
+                for u in DIRECTIONS:
+                    r = np.real(gb * np.conj(u))
+                    rows.append(r)
+                    rhs.append(e - np.real(v * np.conj(u)) + r @ x)
+        rows = np.array(rows)
+        return _pad(rows, np.zeros((rows.shape[0], 1)), -np.ones((rows.shape[0], 1))), \
+            np.array(rhs)
+
+    def solve(self, x: np.ndarray | None, radius: float) -> np.ndarray | None:
+        """One QP: without ``x`` the start (no swing cuts), else the step within ``radius``."""
+        m = self.m
+        a_ub, b_ub = [self.a_ub], [self.b_ub]
+        if x is None:
+            lb, ub = np.zeros(m), np.full(m, self.x_max)
+        else:
+            rows, rhs = self.cuts(x)
+            a_ub.append(rows)
+            b_ub.append(rhs)
+            lb, ub = np.maximum(0.0, x - radius), np.minimum(self.x_max, x + radius)
+        eye = np.eye(m + 2)
+        a_ub += [eye[:m], -eye[:m], -eye[m:]]  # lb ≤ x ≤ ub, p ≥ 0, s ≥ 0
+        b_ub += [ub, -lb, np.zeros(2)]
+        return qp(self.quad, self.lin, self.a_eq, self.b_eq, np.vstack(a_ub),
+                  np.concatenate(b_ub), m)
+
+
+def _pad(rows: np.ndarray, p: np.ndarray | None = None, s: np.ndarray | None = None
+         ) -> np.ndarray:
+    """Rows on x widened by their columns for the peak p and the slack s (zero by default)."""
+    zero = np.zeros((rows.shape[0], 1))
+    return np.hstack([rows, zero if p is None else p, zero if s is None else s])
+
+
+def qp(quad: np.ndarray, lin: np.ndarray, a_eq: np.ndarray, b_eq: np.ndarray,
+       a_ub: np.ndarray, b_ub: np.ndarray, m: int) -> np.ndarray | None:
+    """min ½vᵀPv + qᵀv s.t. A_eq v = b_eq, A_ub v ≤ b_ub (Clarabel, an interior-point method:
+    the peak's many rows make active sets slow); v[:m], or None if it did not solve."""
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    a = sparse.csc_matrix(np.vstack([a_eq, a_ub]))
+    cones = [clarabel.ZeroConeT(b_eq.size), clarabel.NonnegativeConeT(b_ub.size)]
+    sol = clarabel.DefaultSolver(sparse.csc_matrix(np.triu(quad)), lin, a,
+                                 np.concatenate([b_eq, b_ub]), cones, settings).solve()
+    if str(sol.status) not in ("Solved", "AlmostSolved"):
+        return None
+    return np.asarray(sol.x)[:m]
+
+
+def design_gentle(modes: ModalSet, ts_s: float, limits: Limits, spec: GentleSpec | None = None,
+                  weights=None, swing: str = "swing", progress=None) -> tuple[Shaper, float]:
+    """The gentle class shaper and its worst |I±| over the spec's moves and frequencies.
+    ``weights``: the modes' participations in α − ε2 (``deflection.participations``; default:
+    alike). Raises ``ValueError`` if the torsion's conditions, the half-way time and the
+    stage's limits cannot all hold at the spec's length."""
+    spec = GentleSpec() if spec is None else spec
+    p = _Problem(modes, ts_s, spec, limits, weights, swing)
+    x = p.solve(None, 0.0)
+    if x is None:
+        raise ValueError(f"{spec.n_taps} taps cannot meet the torsion's conditions, half the "
+                         f"move by {spec.half_s} s and the stage's limits: allow more taps or "
+                         "a later half-way time")
+    current, radius = p.merit(x), p.x_max / 4
+    for _ in range(spec.iters):
+        trial = p.solve(x, radius)
+        if progress is not None:
+            progress.update(1)
+        value = p.merit(trial) if trial is not None else math.inf
+        if value < current:
+            x, current, radius = trial, value, min(1.5 * radius, p.x_max)
+        else:
+            radius /= 2
+        if radius < 1e-6 * p.x_max:
+            break
+    h = np.maximum(p.basis @ x, 0.0)
+    h /= h.sum()
+    worst = max(abs(v) for d, w, _ in p.pairs for v in swing_integrals(h, ts_s, d, w))
+    shaper = Shaper(h, ts_s, modes, "gentle_class", None, None,
+                    meta={"half_s": spec.half_s, "eps": spec.eps, "worst": worst,
+                          "moves_rad": spec.moves_rad, "limits": (limits.v_max, limits.a_max)})
+    return shaper, worst
