@@ -5,8 +5,7 @@ board's default);
 the 180° residual vs constant velocity; belts whose true frequencies are ±5 % off the design;
 targets that arrive mid-move (and a visitor-tracking sequence); the minimax class's length scan,
 with and without the stage's limits, and at 5.4 s against the stage's acceleration; and the
-design wall time (median of 3, with the plain H2
-design as the baseline, median of 5).
+design wall time (median of 3, with the plain H2 design as the baseline, median of 5).
 
 Run: .venv/bin/python benchmarks/moves.py   (about 7 min here)
 """
