@@ -6,7 +6,13 @@ import numpy as np
 import pytest
 
 from flyingbelt.moves.classes import design_class, worst_residual
-from flyingbelt.moves.swing import swing_gradients, swing_integrals, swing_residual
+from flyingbelt.moves.minimax import hat_basis
+from flyingbelt.moves.swing import (
+    octagon_cuts,
+    swing_gradients,
+    swing_integrals,
+    swing_residual,
+)
 from flyingbelt.shaping import design
 from flyingbelt.shaping.turns import turn_residual
 
@@ -24,6 +30,25 @@ def test_gradients_match_finite_differences(move):
         dp, dm = swing_integrals(h - e, 0.01, move, 2.5)
         assert (up - dp) / 2e-6 == pytest.approx(gp[j], rel=1e-6)
         assert (um - dm) / 2e-6 == pytest.approx(gm[j], rel=1e-6)
+
+
+def test_octagon_cuts_bound_each_integral_and_follow_it_to_first_order():
+    rng = np.random.default_rng(5)
+    basis = hat_basis(61, 4)
+    x = rng.random(basis.shape[1])
+    x /= (basis @ x).sum()
+    pairs = [(2.0, 2.5), (math.pi, 2.6)]
+    rows, offsets = octagon_cuts(x, basis, 0.01, pairs)
+    assert rows.shape == (2 * 2 * 8, basis.shape[1])  # pairs × (I₊, I₋) × 8 sides
+    values = [v for d, w in pairs for v in swing_integrals(basis @ x, 0.01, d, w)]
+    support = (rows @ x - offsets).reshape(len(values), 8)  # Re(ū·I) at x itself
+    for v, s in zip(values, support, strict=True):
+        assert abs(v) * math.cos(math.pi / 8) <= s.max() + 1e-12 <= abs(v) + 1e-12
+    step = 1e-6 * rng.standard_normal(x.size)  # the linearisation at x + step
+    moved = [v for d, w in pairs for v in swing_integrals(basis @ (x + step), 0.01, d, w)]
+    exact = np.array([np.real(v * np.conj(u)) for v in moved
+                      for u in np.exp(1j * np.pi * np.arange(8) / 4)])
+    np.testing.assert_allclose(rows @ (x + step) - offsets, exact, atol=1e-10)
 
 
 def test_residual_equals_the_turn_closed_form():

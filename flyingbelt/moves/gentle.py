@@ -34,8 +34,8 @@ from scipy import sparse
 from flyingbelt.modes import ModalSet
 from flyingbelt.moves.classes import raise_orders
 from flyingbelt.moves.deflection import deflection_matrix
-from flyingbelt.moves.minimax import DIRECTIONS, FACTORS, Limits, hat_basis
-from flyingbelt.moves.swing import swing_gradients, swing_integrals
+from flyingbelt.moves.minimax import FACTORS, Limits, hat_basis
+from flyingbelt.moves.swing import DIRECTIONS, octagon_cuts, swing_integrals
 from flyingbelt.shaping import Shaper
 from flyingbelt.shaping.conditions import equality_system
 from flyingbelt.shaping.turns import swing_omegas
@@ -120,19 +120,10 @@ class _Problem:
 
     def cuts(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Re(ū·(I + ∇I·(x' − x))) ≤ ε + s for every move, frequency, ± and octagon side u."""
-        h = self.basis @ x
-        rows, rhs = [], []
-        for d, w, e in self.pairs:
-            values = swing_integrals(h, self.ts, d, w)
-            for v, g in zip(values, swing_gradients(h, self.ts, d, w), strict=True):
-                gb = g @ self.basis
-                for u in DIRECTIONS:
-                    r = np.real(gb * np.conj(u))
-                    rows.append(r)
-                    rhs.append(e - np.real(v * np.conj(u)) + r @ x)
-        rows = np.array(rows)
-        return _pad(rows, np.zeros((rows.shape[0], 1)), -np.ones((rows.shape[0], 1))), \
-            np.array(rhs)
+        rows, offsets = octagon_cuts(x, self.basis, self.ts, [(d, w) for d, w, _ in self.pairs])
+        bounds = np.repeat([e for _, _, e in self.pairs], 2 * len(DIRECTIONS))
+        ones = np.ones((rows.shape[0], 1))
+        return _pad(rows, s=-ones), bounds + offsets
 
     def solve(self, x: np.ndarray | None, radius: float) -> np.ndarray | None:
         """One QP: without ``x`` the start (no swing cuts), else the step within ``radius``."""

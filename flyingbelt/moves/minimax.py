@@ -35,14 +35,13 @@ from scipy.optimize import linprog
 
 from flyingbelt.modes import ModalSet
 from flyingbelt.moves.classes import raise_orders
-from flyingbelt.moves.swing import swing_gradients, swing_integrals
+from flyingbelt.moves.swing import octagon_cuts, swing_integrals
 from flyingbelt.shaping import Shaper
 from flyingbelt.shaping.conditions import equality_system
 from flyingbelt.shaping.turns import swing_omegas
 
 FACTORS = (0.95, 1.0, 1.05)
 STEPS_PER_TICK_MARGIN = 1  # the rounded step count is off the smooth one by < 1 step
-DIRECTIONS = np.exp(1j * np.pi * np.arange(8) / 4)  # |z| ≤ t/cos(π/8) ⇐ Re(z·ū) ≤ t for all u
 
 
 @dataclass(frozen=True)
@@ -89,19 +88,9 @@ def worst_swing(taps: np.ndarray, ts_s: float, move_rad: float, omegas) -> float
 
 def _swing_cuts(x: np.ndarray, basis: np.ndarray, ts_s: float, move_rad: float, omegas
                 ) -> tuple[np.ndarray, np.ndarray]:
-    """Rows [g·B, −1] and right-hand sides of Re(ū·(I + g·B(x' − x))) ≤ t for every ω, ±, u."""
-    h = basis @ x
-    rows, rhs = [], []
-    for w in omegas:
-        values = swing_integrals(h, ts_s, move_rad, w)
-        grads = swing_gradients(h, ts_s, move_rad, w)
-        for v, g in zip(values, grads, strict=True):
-            gb = g @ basis
-            for u in DIRECTIONS:
-                row = np.real(gb * np.conj(u))
-                rows.append(np.append(row, -1.0))
-                rhs.append(row @ x - np.real(v * np.conj(u)))
-    return np.array(rows), np.array(rhs)
+    """Rows [r, −1] and right-hand sides c of r·x' − t ≤ c for every ω, ± and octagon side."""
+    rows, offsets = octagon_cuts(x, basis, ts_s, [(move_rad, w) for w in omegas])
+    return np.hstack([rows, -np.ones((rows.shape[0], 1))]), offsets
 
 
 def design_minimax(modes: ModalSet, ts_s: float, n: int, move_rad: float, limits: Limits,

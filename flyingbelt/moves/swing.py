@@ -7,12 +7,15 @@ For taps h (cumulative a_m = Σ_{j<m} h_j, a_0 = 0) and a move D, the staircase 
 
 Summing by parts, Σ_k c_k (e_{k+1} − e_k) = Σ_m e_m (c_{m−1} − c_m) with c_{−1} = c_n = 0, and
 ∂e_m/∂h_j = iD e_m [j < m], so ∂I/∂h_j = iD Σ_{m>j} e_m (c_{m−1} − c_m): one reversed
-cumulative sum per integral. These rows are what the move-class design linearises.
+cumulative sum per integral. These rows are what the move-class designs linearise:
+``octagon_cuts`` bounds each linearised |I| by a regular octagon's support lines.
 """
 
 from __future__ import annotations
 
 import numpy as np
+
+DIRECTIONS = np.exp(1j * np.pi * np.arange(8) / 4)  # |z| ≤ t/cos(π/8) ⇐ Re(z·ū) ≤ t for all u
 
 
 def swing_integrals(taps: np.ndarray, ts_s: float, move_rad: float, omega_rad_s: float
@@ -45,3 +48,21 @@ def swing_residual(taps: np.ndarray, ts_s: float, move_rad: float, omega_rad_s: 
     """R = (|I₊| + |I₋|)/2 (equal to ``shaping.turns.turn_residual``)."""
     i_plus, i_minus = swing_integrals(taps, ts_s, move_rad, omega_rad_s)
     return (abs(i_plus) + abs(i_minus)) / 2
+
+
+def octagon_cuts(x: np.ndarray, basis: np.ndarray, ts_s: float, pairs
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """The swing integrals linearised at knots x (taps h = basis·x) for every (move [rad],
+    ω [rad/s]) of ``pairs``, each of I₊, I₋ and each octagon side u: rows r and offsets c with
+    Re(ū·I(x')) ≈ r·x' − c. So r·x' ≤ b + c for all u bounds |I(x')| by b/cos(π/8)."""
+    h = basis @ x
+    rows, offsets = [], []
+    for move_rad, omega in pairs:
+        values = swing_integrals(h, ts_s, move_rad, omega)
+        for v, g in zip(values, swing_gradients(h, ts_s, move_rad, omega), strict=True):
+            gb = g @ basis
+            for u in DIRECTIONS:
+                r = np.real(gb * np.conj(u))
+                rows.append(r)
+                offsets.append(r @ x - np.real(v * np.conj(u)))
+    return np.array(rows), np.array(offsets)
