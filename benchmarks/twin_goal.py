@@ -3,7 +3,7 @@ tracks visitors (α − ε2 and twist, rms and peak), within 0.3 s of h2's lag? 
 class's half-way time is 2.7 s: the same class designed to be half-way by 2.6–3.0 s, with lag
 traded against vibration (``--sweep``).
 
-Run: .venv/bin/python benchmarks/twin_goal.py [--seeds 0 1 2] [--sweep]   (about 2 min; the
+Run: .venv/bin/python benchmarks/twin_goal.py [--seeds 0 1 ...] [--sweep]   (about 3 min; the
 sweep adds about 3 min)
 """
 
@@ -54,7 +54,7 @@ def verdict(rows: dict) -> str:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4, 5])
     ap.add_argument("--sweep", action="store_true", help="the gentle class's half-way time")
     args = ap.parse_args()
     warnings.simplefilter("ignore")

@@ -36,7 +36,7 @@ from flyingbelt.shaping import design, paper_modes
 from flyingbelt.shaping.turns import design_for_turns
 
 # The built-in default: on the twin (the artwork tracking visitors, targets that change mid-move)
-# the quietest strategy, within 0.3 s of H2's lag; see the README's "Digital twin".
+# the lowest α − ε2 rms and twist, within 0.3 s of H2's lag; see the README's "Digital twin".
 DEFAULT_STRATEGY = "move_aware_gentle"
 DEFAULT_FILE = REPO_ROOT / "data" / "default_strategy.xml"
 DEFAULT_HEADER = REPO_ROOT / "firmware" / "core" / "default_strategy.h"

@@ -8,7 +8,7 @@
   within the stage's limits (``move_aware_minimax``'s large class).
 * ``deflection``: how far the belt lags its rotor during a move, as a matrix on the taps.
 * ``gentle``: a class shaper with the least deflection while turning, half the move done early
-  (``move_aware_gentle``'s large class, the board's default: the quietest while tracking).
+  (``move_aware_gentle``'s large class, the board's default: the least rms while tracking).
 * ``strategy``: ``MoveStrategy`` (shapers + edges), ``single``, ``move_aware``,
   ``move_aware_direct``, ``move_aware_minimax``, ``move_aware_gentle`` and ``best`` (the best
   for a single move).

@@ -5,8 +5,9 @@
 true frequencies ±5 % off.
 
 ``move_aware_gentle``: the plain H2 shaper up to 60° and the gentle class above
-(``moves.gentle``): on the digital twin the quietest while the belt tracks visitors, within
-0.3 s of H2's lag behind them — the board's default (``flyingbelt.device.strategies``).
+(``moves.gentle``): on the digital twin the lowest α − ε2 rms and twist while the belt tracks
+visitors, within 0.3 s of H2's lag behind them — the board's default
+(``flyingbelt.device.strategies``).
 
 ``move_aware``: the paper's H2 shaper for increments up to ``edge`` (60°: there its turn
 residual is ≤ 0.024 per metre of CoM offset, ~0.25° of α − ε2), and one turn-robust class
