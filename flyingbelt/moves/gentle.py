@@ -152,8 +152,9 @@ def _pad(rows: np.ndarray, p: np.ndarray | None = None, s: np.ndarray | None = N
 
 def qp(quad: np.ndarray, lin: np.ndarray, a_eq: np.ndarray, b_eq: np.ndarray,
        a_ub: np.ndarray, b_ub: np.ndarray, m: int) -> np.ndarray | None:
-    """min ½vᵀPv + qᵀv s.t. A_eq v = b_eq, A_ub v ≤ b_ub (Clarabel, an interior-point method:
-    the peak's many rows make active sets slow); v[:m], or None if it did not solve."""
+    """min ½vᵀPv + qᵀv s.t. A_eq v = b_eq, A_ub v ≤ b_ub, by Clarabel (interior point; DAQP,
+    the active-set solver of the other designs, calls the starting problem infeasible, which
+    cvxpy and Clarabel both solve); v[:m], or None if it did not solve."""
     settings = clarabel.DefaultSettings()
     settings.verbose = False
     a = sparse.csc_matrix(np.vstack([a_eq, a_ub]))
