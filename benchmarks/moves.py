@@ -25,6 +25,7 @@ from flyingbelt.moves.deflection import participations
 from flyingbelt.moves.minimax import FACTORS, Limits, design_minimax, worst_swing
 from flyingbelt.moves.strategy import MINIMAX_TAPS, best, move_aware, move_aware_gentle, single
 from flyingbelt.shaping import design
+from flyingbelt.shaping.turns import swing_omegas
 from flyingbelt.units import DEG
 
 MOVES = [1, 2, 5, 10, 15, 20, 25, 30, 35, 40, 45, 50, 55, 60, 65, 70, 80, 90, 100, 110, 120, 135,
@@ -158,7 +159,7 @@ def acceleration_scan(modes) -> None:
         cells = []
         for order in (1, 2):
             shaper, worst = design_minimax(modes, 0.01, 541, math.pi, lim, torsion_order=order)
-            nominal = worst_swing(shaper.taps, 0.01, math.pi, [modes[0].omega])
+            nominal = worst_swing(shaper.taps, 0.01, math.pi, swing_omegas(modes))
             cells.append(f"torsion order {order}: {worst:.4f} / {nominal:.4f}")
         print(f"  {a:5d}°/s² (uses {lim.a_margin(0.01) * a:.0f}): " + "; ".join(cells))
 

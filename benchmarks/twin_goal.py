@@ -1,10 +1,12 @@
 """The digital twin's goal on several scenes: is the board's default the quietest while the belt
 tracks visitors (α − ε2 and twist, rms and peak), within 0.3 s of h2's lag? And why the gentle
 class's half-way time is 2.7 s: the same class designed to be half-way by 2.6–3.0 s, with lag
-traded against vibration (``--sweep``).
+traded against vibration (``--sweep``); and the variants the README weighs (``--variants``):
+every strategy on belts whose frequencies are ±5 % off (designed for the nominal one), the
+gentle class with a tighter nominal swing bound, and without the belt's participations.
 
-Run: .venv/bin/python benchmarks/twin_goal.py [--seeds 0 1 ...] [--sweep]   (about 3 min; the
-sweep adds about 3 min)
+Run: .venv/bin/python benchmarks/twin_goal.py [--seeds 0 1 ...] [--sweep] [--variants]
+(about 3 min; the sweep and the variants add about 3 min each)
 """
 
 import argparse
@@ -18,10 +20,8 @@ from flyingbelt.model.linear import linearize
 from flyingbelt.moves.deflection import participations
 from flyingbelt.moves.gentle import GentleSpec
 from flyingbelt.moves.strategy import move_aware_gentle
-from flyingbelt.twin.belt import simulate_belt
-from flyingbelt.twin.firmware import run_board, stage_angle
 from flyingbelt.twin.metrics import measure
-from flyingbelt.twin.run import TwinConfig, belts_of, perceive
+from flyingbelt.twin.run import TwinConfig, belts_of, drive, perceive
 from flyingbelt.twin.strategies import NEW, build
 from flyingbelt.twin.targets import belt_targets
 
@@ -39,9 +39,27 @@ def scene(seed: int):
 
 
 def metrics(params, strategy, name, targets, bearing, who):
-    motor, _ = run_board(strategy, targets)
-    res, _ = simulate_belt(params, stage_angle(motor))
+    _, res, _, _ = drive(params, strategy, targets)
     return measure(name, res, bearing, who)
+
+
+def row(m) -> str:
+    return (f"{m.torsion_rms_deg:.2f} / {m.torsion_peak_deg:.2f} | {m.twist_rms_deg:.2f} / "
+            f"{m.twist_peak_deg:.2f} | {m.nutation_rms_deg:.3f} | {m.lag_s:.2f}")
+
+
+def variants(params, modes, weights, strategies, data) -> None:
+    """Belts ±5 % off, a tighter nominal swing bound, and no participations (one scene)."""
+    print("\nvariants (the first seed): α − ε2 rms / peak | twist rms / peak | nutation rms | lag")
+    for f in (0.95, 1.05):
+        belt = params.replace(cable_lengths_m=tuple(c / f**2 for c in params.cable_lengths_m))
+        for n, s in strategies.items():
+            print(f"  true frequencies ×{f:g}, {n:>18} | {row(metrics(belt, s, n, *data))}")
+    others = {"eps_nominal 0.05": dict(weights=weights, spec=GentleSpec(eps_nominal=0.05)),
+              "every mode alike": dict(weights=None)}
+    for label, kw in tqdm(others.items(), desc="variants", file=sys.stderr):
+        s = move_aware_gentle(modes, **kw)
+        print(f"  {NEW}, {label} | {row(metrics(params, s, label, *data))}")
 
 
 def verdict(rows: dict) -> str:
@@ -56,6 +74,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4, 5])
     ap.add_argument("--sweep", action="store_true", help="the gentle class's half-way time")
+    ap.add_argument("--variants", action="store_true", help="belts ±5 %% off, other designs")
     args = ap.parse_args()
     warnings.simplefilter("ignore")
     params = load_belt()
@@ -69,19 +88,17 @@ def main() -> None:
         rows = {n: metrics(params, s, n, *data) for n, s in strategies.items()}
         print(f"seed {seed}:")
         for n, m in rows.items():
-            print(f"  {n:>18} | {m.torsion_rms_deg:.2f} / {m.torsion_peak_deg:.2f} | "
-                  f"{m.twist_rms_deg:.2f} / {m.twist_peak_deg:.2f} | {m.nutation_rms_deg:.3f} | "
-                  f"{m.lag_s:.2f}")
+            print(f"  {n:>18} | {row(m)}")
         print(f"  {verdict(rows)}")
+    first = scene(args.seeds[0]) if args.sweep or args.variants else None
+    if args.variants:
+        variants(params, modes, weights, strategies, first)
     if args.sweep:
-        data = scene(args.seeds[0])
         print(f"\nthe gentle class half-way by T (seed {args.seeds[0]}): T [s] | α − ε2 rms / "
-              "peak | twist rms / peak | lag [s]")
+              "peak | twist rms / peak | nutation rms | lag [s]")
         for half in tqdm((2.6, 2.7, 2.8, 3.0), desc="half-way times", file=sys.stderr):
             s = move_aware_gentle(modes, weights=weights, spec=GentleSpec(half_s=half))
-            m = metrics(params, s, f"half {half}", *data)
-            print(f"  {half:.1f} | {m.torsion_rms_deg:.2f} / {m.torsion_peak_deg:.2f} | "
-                  f"{m.twist_rms_deg:.2f} / {m.twist_peak_deg:.2f} | {m.lag_s:.2f}")
+            print(f"  {half:.1f} | {row(metrics(params, s, f'half {half}', *first))}")
 
 
 if __name__ == "__main__":

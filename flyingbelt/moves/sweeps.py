@@ -33,9 +33,6 @@ from flyingbelt.shaping import design
 from flyingbelt.shaping.turns import design_for_turns
 from flyingbelt.units import DEG
 
-NAMES = ("constant_velocity", "h2", "h2_turns", "move_aware", "move_aware_minimax",
-         "move_aware_gentle")
-
 
 def strategies(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15, robust: bool = False,
                direct: bool = False, weights: tuple[float, ...] | None = None) -> dict:

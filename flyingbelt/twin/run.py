@@ -118,6 +118,18 @@ def belts_of(cfg: TwinConfig) -> list[Belt]:
             for k, (x, y) in enumerate(cfg.room.belts)]
 
 
+def drive(params: BeltParams, strategy, targets_rad: np.ndarray, board: str = "model"
+          ) -> tuple[np.ndarray, SimResult, float, str]:
+    """One belt through the firmware: the stage α at each tick, the belt's response, the belt
+    model's wall time [s] and what ran the board."""
+    motor, what = run_board(strategy, targets_rad, board)
+    alpha = stage_angle(motor)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # a slack cable is reported by the metrics
+        res, wall = simulate_belt(params, alpha)
+    return alpha, res, wall, what
+
+
 def run_twin(cfg: TwinConfig = TwinConfig(), params: BeltParams | None = None,
              progress: bool = True) -> TwinResult:
     params = params or load_belt()
@@ -135,11 +147,7 @@ def run_twin(cfg: TwinConfig = TwinConfig(), params: BeltParams | None = None,
             built[name] = build(name, modes, weights=weights)
         strategy = built[name]
         bearing, who, _ = followed_truth(crowd, t, camera, (belt.x_m, belt.y_m))
-        motor, what = run_board(strategy, targets[belt.id], cfg.board)
-        alpha = stage_angle(motor)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # a slack cable is reported by the metrics
-            res, wall = simulate_belt(params, alpha)
+        alpha, res, wall, what = drive(params, strategy, targets[belt.id], cfg.board)
         label = name if len(belts) == 1 else f"{name} @ {belt.id}"
         runs[label] = StrategyRun(label, belt, alpha, res, measure(label, res, bearing, who),
                                   wall, what, targets[belt.id], bearing, who)
