@@ -23,15 +23,24 @@ from flyingbelt.model.linear import linearize
 from flyingbelt.moves import sweeps
 from flyingbelt.moves.deflection import participations
 from flyingbelt.moves.minimax import FACTORS, Limits, design_minimax, worst_swing
-from flyingbelt.moves.strategy import MINIMAX_TAPS, best, move_aware, move_aware_gentle, single
+from flyingbelt.moves.strategy import (
+    MINIMAX_TAPS,
+    SWIFT,
+    best,
+    move_aware,
+    move_aware_gentle,
+    move_aware_swift,
+    single,
+)
+from flyingbelt.scenarios import Scenario
 from flyingbelt.shaping import design
 from flyingbelt.shaping.turns import swing_omegas
 from flyingbelt.units import DEG
 
 MOVES = [1, 2, 5, 10, 15, 20, 25, 30, 35, 40, 45, 50, 55, 60, 65, 70, 80, 90, 100, 110, 120, 135,
          150, 165, 180]
-DEFAULT = "move_aware_minimax"  # the best for a single move
-ROUTED = ("move_aware", DEFAULT, "move_aware_gentle")
+DEFAULT = "move_aware_minimax"
+ROUTED = ("move_aware", DEFAULT, "move_aware_gentle", "move_aware_swift")
 #: The stage's acceleration [deg/s²] for the 5.4 s scan (the firmware's default is 720).
 ACCELERATIONS = (720, 1440, 2880, 7200)
 SCAN_TAPS = [541, 581, 621, 633, 661]
@@ -54,6 +63,7 @@ def main() -> None:
     def fresh():
         best.cache_clear()
         move_aware_gentle.cache_clear()
+        move_aware_swift.cache_clear()
         return sweeps.strategies(modes, robust=True, direct=True, weights=weights)
 
     t_design, strats = median_time(fresh, runs=1 if quick() else 3)
@@ -121,6 +131,7 @@ def main() -> None:
           f"taps exceed what the follower tracks at 720°/s²")
     scan(belt, modes)
     acceleration_scan(modes)
+    swift_scan(belt, modes)
     print(f"move_aware's router: {ma.taps_per_tick} multiply-adds per tick at most "
           f"({np.sum([s.n for s in ma.shapers]) * 4 / 1024:.1f} KiB of float32 taps)")
 
@@ -145,6 +156,29 @@ def scan(belt, modes) -> None:
         print(f"{n:4d} | {worst:.3f} | {worst_free:.3f} | {_s(nominal.settle_s)} | "
               f"{nominal.torsion_pkpk_deg:.2f} / " + " / ".join(
                   f"{m.torsion_pkpk_deg:.2f}" for _, m in rob) + mark)
+
+
+def swift_scan(belt, modes) -> None:
+    """The swift class against its length, and at 541 taps on what the whole-step margin
+    leaves (half of 720°/s²) or through the follower without its quantised tracking."""
+    print("\nthe swift class (monotone, all of the acceleration, moves of 60°..180°, twist on "
+          "the way ≤ 10°): 180° settle [s], α − ε2 / twist pk-pk nominal, −5 %, +5 % [deg], "
+          "ticks the follower fell back")
+    rows = [(n, 720, True) for n in ((521, 541) if quick() else (501, 521, 541))]
+    rows += [(541, 360, True), (541, 720, False)]
+    for n, a, quantised in tqdm(rows, desc="swift scan", file=sys.stderr):
+        shaper, worst = design_minimax(modes, 0.01, n, math.pi, Limits(180 * DEG, a * DEG),
+                                       swift=SWIFT)
+        s = single(shaper, "swift")
+        sc = Scenario() if quantised else Scenario(stepper_mode="follow_rounded")
+        m = sweeps.settle_move(belt, s, math.pi, sc=sc)
+        rob = sweeps.true_frequencies(belt, {"s": s}, [0.95, 1.05], sc=sc)["s"]
+        limited = sweeps.limited_ticks(s, [(0.0, math.pi)], 8.0, sc=sc)
+        label = f"{n} taps, {a}°/s²" + ("" if quantised else ", rounding counted as acceleration")
+        print(f"  {label}: worst |I| {worst:.3f}, settles {_s(m.settle_s)}, "
+              f"{m.torsion_pkpk_deg:.2f}/{m.twist_pkpk_deg:.2f}, " + ", ".join(
+                  f"{r.torsion_pkpk_deg:.2f}/{r.twist_pkpk_deg:.2f}" for _, r in rob)
+              + f", {limited} ticks limited")
 
 
 def acceleration_scan(modes) -> None:

@@ -211,12 +211,14 @@ def register(sub) -> None:
                         "design, digitized onto the Ts grid (ei, 2hei, 3hei: extra-insensitive, "
                         "5 %% tolerance, exact for any damping)")
     p.add_argument("--strategy", choices=["h2", "h2_turns", "move_aware", "move_aware_direct",
-                                          "move_aware_minimax", "move_aware_gentle"],
+                                          "move_aware_minimax", "move_aware_gentle",
+                                          "move_aware_swift"],
                    help="a move-aware strategy instead of one shaper: each target increment "
                         "goes by its size to one of its shapers (h2, h2_turns: one shaper for "
                         "every move; move_aware, move_aware_direct, move_aware_minimax, "
-                        "move_aware_gentle (the board's default): H2 up to 60 deg, a "
-                        "turn-robust class above)")
+                        "move_aware_gentle (the board's default), move_aware_swift (every "
+                        "move settles, 180 deg in 5.4 s): H2 up to 60 deg, a turn-robust class "
+                        "above)")
     p.add_argument("--belt", metavar="TOML",
                    help="with --strategy move_aware_gentle: the belt whose model weighs each "
                         "mode's deflection (default: every mode alike)")

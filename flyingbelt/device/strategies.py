@@ -7,6 +7,8 @@
     move_aware_minimax H2 up to 60°, the minimax class above (robust to ±5 % in the swing)
     move_aware_gentle  H2 up to 60°, the gentle class above (the least deflection while
                        turning): the built-in default
+    move_aware_swift   H2 up to 60°, the swift class above (every move settles, 180° in
+                       5.4 s: the best single move)
 
 ``python -m flyingbelt.device.strategies [NAME]`` designs NAME (default: the built-in one)
 for the paper's belt and writes ``data/default_strategy.xml`` and, from it, the firmware's
@@ -29,6 +31,7 @@ from flyingbelt.moves.strategy import (
     move_aware_direct,
     move_aware_gentle,
     move_aware_minimax,
+    move_aware_swift,
     single,
 )
 from flyingbelt.params import REPO_ROOT
@@ -52,6 +55,7 @@ STRATEGIES: dict[str, Builder] = {
     "move_aware_direct": lambda m, ts, sf, w: move_aware_direct(m, ts, sf),
     "move_aware_minimax": lambda m, ts, sf, w: move_aware_minimax(m, ts, sf),
     "move_aware_gentle": lambda m, ts, sf, w: move_aware_gentle(m, ts, sf, weights=w),
+    "move_aware_swift": lambda m, ts, sf, w: move_aware_swift(m, ts, sf),
 }
 
 

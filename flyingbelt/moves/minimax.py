@@ -23,6 +23,18 @@ knots every ``step`` taps (a quarter of the unknowns; a finer grid gained nothin
 iteration linearises the integrals at the current taps (``moves.swing``), bounds each |I| by a
 regular octagon's support lines, and solves the LP (HiGHS) within a trust region that grows or
 shrinks with how well the linear model predicted the true worst value.
+
+``Swift`` widens the problem for the follower's quantised tracking (``fb::Follower``: a
+smooth reference within the limits is followed even where its whole-step rounding is not):
+
+* the acceleration margin becomes ``QUANTISED_A_MARGIN`` (the LP's tolerance only): twice
+  what the whole-step margin leaves at 720°/s²;
+* the worst is taken over several moves of the class (fractions of D), not D alone, and
+  the nominal frequency's |I| counts ``nominal_weight`` times;
+* the torsion's deflection during the move is bounded (|D·S_t h| ≤ ``twist_max_rad``, S_t the
+  torsion modes' ``moves.deflection`` matrix): without it the 5.4 s class twists the belt by
+  17° on the way; 10° leaves less twist after the move (0.06° instead of 0.18° at 180°) and
+  less deflection while the belt tracks.
 """
 
 from __future__ import annotations
@@ -35,6 +47,7 @@ from scipy.optimize import linprog
 
 from flyingbelt.modes import ModalSet
 from flyingbelt.moves.classes import raise_orders
+from flyingbelt.moves.deflection import deflection_matrix
 from flyingbelt.moves.swing import octagon_cuts, swing_integrals
 from flyingbelt.shaping import Shaper
 from flyingbelt.shaping.conditions import equality_system
@@ -42,6 +55,25 @@ from flyingbelt.shaping.turns import swing_omegas
 
 FACTORS = (0.95, 1.0, 1.05)
 STEPS_PER_TICK_MARGIN = 1  # the rounded step count is off the smooth one by < 1 step
+#: The fraction of a_max a smooth reference may use when the follower tracks its rounding as
+#: quantisation: all of it, less the LP's feasibility tolerance (the follower checks ≤ 1 + 1e-6).
+QUANTISED_A_MARGIN = 0.999
+
+
+@dataclass(frozen=True)
+class Swift:
+    """The widened minimax problem (see the module's docstring). Fractions of the class's
+    design move, the nominal frequency's weight, the torsion's deflection bound [rad]."""
+
+    moves: tuple[float, ...] = (1 / 3, 1 / 2, 2 / 3, 5 / 6, 1.0)
+    nominal_weight: float = 2.0
+    twist_max_rad: float = 10 * math.pi / 180
+
+    def __post_init__(self) -> None:
+        if not self.moves or not all(0 < f <= 1 for f in self.moves):
+            raise ValueError(f"move fractions must be in (0, 1], got {self.moves!r}")
+        if not (self.nominal_weight > 0 and self.twist_max_rad > 0):
+            raise ValueError("the nominal weight and the twist bound must be positive")
 
 
 @dataclass(frozen=True)
@@ -86,23 +118,49 @@ def worst_swing(taps: np.ndarray, ts_s: float, move_rad: float, omegas) -> float
     return max(abs(v) for w in omegas for v in swing_integrals(taps, ts_s, move_rad, w))
 
 
-def _swing_cuts(x: np.ndarray, basis: np.ndarray, ts_s: float, move_rad: float, omegas
+def _pairs(move_rad: float, omegas, factors, swift: Swift | None):
+    """The (move, ω) pairs the worst is taken over, and each one's weight."""
+    fractions = (1.0,) if swift is None else swift.moves
+    pairs = [(f * move_rad, w) for f in fractions for w in omegas]
+    nominal = 1.0 if swift is None else swift.nominal_weight
+    weights = [nominal if fac == 1.0 else 1.0 for _ in fractions for fac in factors]
+    return pairs, np.array(weights)
+
+
+def _worst(taps: np.ndarray, ts_s: float, pairs, weights: np.ndarray) -> float:
+    """max over the pairs of weight·|I±|."""
+    return max(wt * max(abs(v) for v in swing_integrals(taps, ts_s, d, w))
+               for (d, w), wt in zip(pairs, weights, strict=True))
+
+
+def _swing_cuts(x: np.ndarray, basis: np.ndarray, ts_s: float, pairs, weights: np.ndarray
                 ) -> tuple[np.ndarray, np.ndarray]:
-    """Rows [r, −1] and right-hand sides c of r·x' − t ≤ c for every ω, ± and octagon side."""
-    rows, offsets = octagon_cuts(x, basis, ts_s, [(move_rad, w) for w in omegas])
-    return np.hstack([rows, -np.ones((rows.shape[0], 1))]), offsets
+    """Rows [w·r, −1] and right-hand sides w·c of w·r·x' − t ≤ w·c for every pair, ± and
+    octagon side."""
+    rows, offsets = octagon_cuts(x, basis, ts_s, pairs)
+    w = np.repeat(weights, rows.shape[0] // len(pairs))
+    return np.hstack([rows * w[:, None], -np.ones((rows.shape[0], 1))]), offsets * w
+
+
+def _twist_rows(modes: ModalSet, ts_s: float, n: int, move_rad: float, basis: np.ndarray,
+                swing: str) -> np.ndarray:
+    """D·S_t·basis: the torsion modes' deflection at each tap of a move of D."""
+    torsion = ModalSet(tuple(m for m in modes if not m.name.startswith(swing)))
+    return move_rad * deflection_matrix(torsion, ts_s, n, n * ts_s)[:n] @ basis
 
 
 def design_minimax(modes: ModalSet, ts_s: float, n: int, move_rad: float, limits: Limits,
                    factors=FACTORS, step: int = 4, torsion_order: int = 2, iters: int = 200,
-                   swing: str = "swing", progress=None) -> tuple[Shaper, float]:
+                   swing: str = "swing", progress=None, swift: Swift | None = None
+                   ) -> tuple[Shaper, float]:
     """The n-tap class shaper for moves up to ``move_rad`` minimising the worst swing integral
-    over swing frequencies ω_s·``factors``. Returns it and that worst |I±|. Raises
-    ``ValueError`` if the torsion's conditions cannot be met within the limits at n taps."""
+    over swing frequencies ω_s·``factors`` (``swift``: the widened problem, see the module).
+    Returns it and that worst |I±| (unweighted). Raises ``ValueError`` if the torsion's
+    conditions cannot be met within the limits at n taps."""
     if not (math.isfinite(move_rad) and 0 < move_rad <= 2 * math.pi):
         raise ValueError(f"move_rad must be in (0, 2π], got {move_rad!r}")
     w_s = min(swing_omegas(modes, swing))
-    omegas = [w_s * f for f in factors]
+    pairs, weights = _pairs(move_rad, [w_s * f for f in factors], factors, swift)
     robust = raise_orders(modes, torsion_order, swing)
     others = ModalSet(tuple(m for m in robust if not m.name.startswith(swing)))
     basis = hat_basis(n, step)
@@ -110,23 +168,28 @@ def design_minimax(modes: ModalSet, ts_s: float, n: int, move_rad: float, limits
     a_eq, b_eq = equality_system(others, n, ts_s)
     a_eq = a_eq @ basis
     x_max = limits.v_margin(ts_s) * limits.v_max * ts_s / move_rad
-    dh = limits.a_margin(ts_s) * limits.a_max * ts_s**2 / move_rad
+    a_margin = limits.a_margin(ts_s) if swift is None else QUANTISED_A_MARGIN
+    dh = a_margin * limits.a_max * ts_s**2 / move_rad
     dx = np.full(m + 1, dh * step)
     dx[0] = dx[-1] = dh  # from and to zero: one tap
     diff = np.eye(m + 1, m) - np.eye(m + 1, m, -1)
     a_lim, b_lim = np.vstack([diff, -diff]), np.concatenate([dx, dx])
+    if swift is not None:
+        tw = _twist_rows(modes, ts_s, n, move_rad, basis, swing)
+        a_lim = np.vstack([a_lim, tw, -tw])
+        b_lim = np.concatenate([b_lim, np.full(2 * n, swift.twist_max_rad)])
     start = linprog(np.zeros(m), A_ub=a_lim, b_ub=b_lim, A_eq=a_eq, b_eq=b_eq,
                     bounds=(0, x_max), method="highs")
     if start.status != 0:
         raise ValueError(f"{n} taps cannot meet the torsion's conditions within the stage's "
                          "limits: allow more taps")
     x = start.x
-    current, radius = worst_swing(basis @ x, ts_s, move_rad, omegas), x_max / 4
+    current, radius = _worst(basis @ x, ts_s, pairs, weights), x_max / 4
     cost = np.append(np.zeros(m), 1.0)
     a_lim_t = np.hstack([a_lim, np.zeros((a_lim.shape[0], 1))])
     a_eq_t = np.hstack([a_eq, np.zeros((a_eq.shape[0], 1))])
     for _ in range(iters):
-        rows, rhs = _swing_cuts(x, basis, ts_s, move_rad, omegas)
+        rows, rhs = _swing_cuts(x, basis, ts_s, pairs, weights)
         bounds = [(max(0.0, v - radius), min(x_max, v + radius)) for v in x] + [(0, None)]
         r = linprog(cost, A_ub=np.vstack([a_lim_t, rows]), b_ub=np.concatenate([b_lim, rhs]),
                     A_eq=a_eq_t, b_eq=b_eq, bounds=bounds, method="highs")
@@ -135,7 +198,7 @@ def design_minimax(modes: ModalSet, ts_s: float, n: int, move_rad: float, limits
         if r.status != 0:
             radius /= 2
             continue
-        trial = worst_swing(basis @ r.x[:m], ts_s, move_rad, omegas)
+        trial = _worst(basis @ r.x[:m], ts_s, pairs, weights)
         if trial < current:
             ratio = (current - trial) / max(current - r.x[-1], 1e-15)
             x, current = r.x[:m], trial
@@ -147,8 +210,9 @@ def design_minimax(modes: ModalSet, ts_s: float, n: int, move_rad: float, limits
             break
     h = np.maximum(basis @ x, 0.0)
     h /= h.sum()
-    worst = worst_swing(h, ts_s, move_rad, omegas)
+    worst = _worst(h, ts_s, pairs, np.ones(len(pairs)))
     shaper = Shaper(h, ts_s, robust, "minimax_class", None, None,
                     meta={"move_rad": move_rad, "factors": tuple(factors),
-                          "limits": (limits.v_max, limits.a_max), "worst": worst})
+                          "limits": (limits.v_max, limits.a_max), "worst": worst,
+                          "swift": swift})
     return shaper, worst

@@ -29,7 +29,7 @@ from flyingbelt.modes import ModalSet
 from flyingbelt.moves.classes import design_class
 from flyingbelt.moves.direct import design_direct
 from flyingbelt.moves.gentle import GentleSpec, design_gentle
-from flyingbelt.moves.minimax import Limits, design_minimax
+from flyingbelt.moves.minimax import Limits, Swift, design_minimax
 from flyingbelt.moves.router import check_edges, route_filter, route_index
 from flyingbelt.shaping import Shaper, design
 from flyingbelt.units import DEG
@@ -119,6 +119,25 @@ def move_aware_minimax(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
     small = design(modes, ts_s, s_f)
     large, _ = design_minimax(modes, ts_s, n_taps, max_move_rad, Limits(*limits))
     return MoveStrategy((small, large), (edge_rad,), "move_aware_minimax")
+
+
+#: Taps of the swift class (``moves.minimax`` with ``Swift``): 5.4 s, the paper's own H2 transit.
+SWIFT_TAPS = 541
+SWIFT = Swift()
+
+
+@functools.lru_cache(maxsize=8)
+def move_aware_swift(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
+                     edge_rad: float = DEFAULT_EDGE, max_move_rad: float = math.pi,
+                     limits: tuple[float, float] = (180 * DEG, 720 * DEG),
+                     n_taps: int = SWIFT_TAPS, spec: Swift = SWIFT) -> MoveStrategy:
+    """K = 2: the plain H2 shaper up to ``edge_rad``; above it the swift class: the minimax
+    problem widened for the follower's quantised tracking (all of the stage's acceleration,
+    the rotor may turn back, the worst over moves of 60°..180° and ±5 %, the twist during the
+    turn bounded). Every move of 1°..180° settles, 180° in 5.4 s. Cached (seconds)."""
+    small = design(modes, ts_s, s_f)
+    large, _ = design_minimax(modes, ts_s, n_taps, max_move_rad, Limits(*limits), swift=spec)
+    return MoveStrategy((small, large), (edge_rad,), "move_aware_swift")
 
 
 @functools.lru_cache(maxsize=8)

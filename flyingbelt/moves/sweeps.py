@@ -25,10 +25,12 @@ from flyingbelt.moves.strategy import (
     move_aware,
     move_aware_direct,
     move_aware_gentle,
+    move_aware_swift,
     single,
 )
 from flyingbelt.params import BeltParams
 from flyingbelt.planning import stepper
+from flyingbelt.scenarios import Scenario
 from flyingbelt.shaping import design
 from flyingbelt.shaping.turns import design_for_turns
 from flyingbelt.units import DEG
@@ -49,7 +51,8 @@ def strategies(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15, robust: b
             "h2_turns": single(design_for_turns(modes, ts_s, s_f, math.pi, 0.02), "h2_turns"),
             "move_aware": move_aware(modes, ts_s, s_f), **extra,
             "move_aware_minimax": best(modes, ts_s),
-            "move_aware_gentle": move_aware_gentle(modes, ts_s, s_f, weights=weights)}
+            "move_aware_gentle": move_aware_gentle(modes, ts_s, s_f, weights=weights),
+            "move_aware_swift": move_aware_swift(modes, ts_s, s_f)}
 
 
 def settle_curve(params: BeltParams, strats: dict, moves_deg, t_end_s: float = 20.0,
@@ -73,7 +76,7 @@ def shaper_end_s(strategy, move_rad: float) -> float:
 
 
 def true_frequencies(params: BeltParams, strats: dict, factors, move_deg: float = 180.0,
-                     t_end_s: float = 20.0, progress=None
+                     t_end_s: float = 20.0, progress=None, sc: Scenario = DEFAULT_SCENARIO
                      ) -> dict[str, list[tuple[float, MoveSettle]]]:
     """Everything planned for ``params``, run on belts whose frequencies are × ``factor``
     (cables of l/factor²). Residuals are pk-pk after the shaper's end.
@@ -84,7 +87,7 @@ def true_frequencies(params: BeltParams, strats: dict, factors, move_deg: float 
         belt = params.replace(cable_lengths_m=tuple(lc / f**2 for lc in params.cable_lengths_m))
         ratio = linearize(belt).modal_set()[-1].omega / torsion
         for name, s in strats.items():
-            res = run_targets(belt, s, [(0.0, move_deg * DEG)], t_end_s)
+            res = run_targets(belt, s, [(0.0, move_deg * DEG)], t_end_s, sc)
             out[name].append((ratio, move_settle(res, move_deg * DEG)))
             if progress is not None:
                 progress.update(1)
@@ -98,10 +101,10 @@ def streamed(params: BeltParams, strats: dict, moves: list[tuple[float, float]],
             for name, s in strats.items() if isinstance(s, MoveStrategy)}
 
 
-def limited_ticks(strategy, moves: list[tuple[float, float]], t_end_s: float = 25.0) -> int:
+def limited_ticks(strategy, moves: list[tuple[float, float]], t_end_s: float = 25.0,
+                  sc: Scenario = DEFAULT_SCENARIO) -> int:
     """How many ticks the stage model's follower fell back to its trapezoid (a limit would
     break) on the timed targets ``moves``: where the shaped reference is not followed exactly."""
-    sc = DEFAULT_SCENARIO
     t = np.arange(0.0, t_end_s + TS_S / 2, TS_S)
     targets = step_targets(t, moves)
     _, report = stepper(t, reference(strategy, t, targets, sc), *sc.stepper_limits,
