@@ -98,10 +98,30 @@ def _braking_speed_board(distance, dt, accel):
 
 
 @numba.njit(cache=True)
-def follower_next(v, target, position, rest, dt32, v_max32, accel32):
+def _quantised(e, position, hist, step, within_speed, rest_minus_smooth, v_max, accel, dt,
+               braking):
+    """The follower's quantised rule (follower.h): the last tick tracked (the stage is on its
+    target ``hist[2]``), the stage's whole-step rate changes by at most a·dt² + 2 steps per
+    tick, and the smooth reference keeps the limits itself (its step ``step``, the last one
+    ``hist[1]``), so the rounded increment is tracked. ``hist`` = [last smooth, last step, last
+    target (NaN after a fallback), last position]; ``braking`` is the braking speed in the
+    arithmetic in use."""
+    dv_max = accel * dt
+    da = dv_max * dt * (1 + 1e-6)
+    return (np.isfinite(step) and np.isfinite(hist[1]) and position == hist[2] and within_speed
+            and abs(e - (position - hist[3])) <= da + 2.0 and abs(step) <= v_max * dt
+            and abs(step - hist[1]) <= da
+            and abs(step) / dt <= braking(rest_minus_smooth, dt, accel) + dv_max)
+
+
+@numba.njit(cache=True)
+def follower_next(v, target, position, rest, dt32, v_max32, accel32, smooth, hist):
     """One tick of ``fb::Follower::next`` with the firmware's types: ``v``, ``dt32``,
-    ``v_max32``, ``accel32`` are float32, the rest double. Returns (new float32 speed,
-    1 if the tick fell back to the trapezoid else 0)."""
+    ``v_max32``, ``accel32`` are float32, the rest double; ``smooth`` is the unrounded shaped
+    reference (NaN: unknown) and ``hist`` the follower's float64 history [last smooth, last
+    step, last target if that tick tracked, last position], updated in place (NaN at boot and
+    after homing). Returns (new float32 speed, 1 if the tick fell back to the trapezoid else
+    0)."""
     dt = np.float64(dt32)
     accel = np.float64(accel32)
     v_max = np.float64(v_max32)
@@ -110,7 +130,13 @@ def follower_next(v, target, position, rest, dt32, v_max32, accel32):
     v_track = e / dt
     dv_max = accel * dt
     can_stop = abs(v_track) <= _braking_speed_board(rest - target, dt, accel) + dv_max
-    if abs(v_track) <= v_max and abs(v_track - v64) <= dv_max * (1 + 1e-6) and can_stop:
+    within_speed = abs(v_track) <= v_max
+    step = smooth - hist[0]
+    track = (within_speed and abs(v_track - v64) <= dv_max * (1 + 1e-6) and can_stop) or \
+        _quantised(e, position, hist, step, within_speed, rest - smooth, v_max, accel, dt,
+                   _braking_speed_board)
+    hist[0], hist[1], hist[2], hist[3] = smooth, step, target if track else np.nan, position
+    if track:
         return np.float32(v_track), 0
     want = _braking_speed_board(e, dt, accel)
     want = want if want < v_max else v_max
@@ -173,20 +199,30 @@ def _braking_speed(distance, dt, accel):
 
 
 @numba.njit(cache=True)
-def _follow(target, rest, v_max, a_max, dt):
+def _follow(target, rest, v_max, a_max, dt, smooth):
     """The firmware's follower (``fb::Follower``), one speed per tick on whole-step positions:
     track (reach this tick's target by the next) where that keeps the limits and can still
-    stop on ``rest``, else a trapezoid step towards the target. Positions at the tick ends."""
+    stop on ``rest``, or where the last tick tracked and the smooth reference (``smooth``,
+    NaN: unknown) keeps the limits itself (follower.h's quantised rule); else a trapezoid step
+    towards the target. Positions at the tick ends."""
     x, v = target[0], 0.0
     pos = np.empty(target.size + 1)
     pos[0] = x
     limited = 0
+    hist = np.full(4, np.nan)  # last smooth, last step, last target if tracked, last position
     for k in range(target.size):
-        e = target[k] - np.floor(x + 0.5)  # the board reports whole steps
+        p = np.floor(x + 0.5)  # the board reports whole steps
+        e = target[k] - p
         v_track = e / dt
         dv_max = a_max * dt
         can_stop = abs(v_track) <= _braking_speed(rest[k] - target[k], dt, a_max) + dv_max
-        if abs(v_track) <= v_max and abs(v_track - v) <= dv_max * (1 + 1e-6) and can_stop:
+        within_speed = abs(v_track) <= v_max
+        step = smooth[k] - hist[0]
+        track = (within_speed and abs(v_track - v) <= dv_max * (1 + 1e-6) and can_stop) or \
+            _quantised(e, p, hist, step, within_speed, rest[k] - smooth[k], v_max, a_max, dt,
+                       _braking_speed)
+        hist[0], hist[1], hist[2], hist[3] = smooth[k], step, target[k] if track else np.nan, p
+        if track:
             v = v_track
         else:
             limited += 1
@@ -224,12 +260,19 @@ def _chase(target, step, v_max, a_max, dt):
 
 
 def follow_steps(target_steps: np.ndarray, rest_steps: np.ndarray, v_max_steps_s: float,
-                 a_max_steps_s2: float, ts_s: float = 0.01) -> tuple[np.ndarray, int]:
+                 a_max_steps_s2: float, ts_s: float = 0.01,
+                 smooth_steps: np.ndarray | None = None) -> tuple[np.ndarray, int]:
     """The firmware's follower on whole-step targets, one per tick, from rest at the first
-    target: the stage's positions at the tick ends [steps] and the ticks that fell back."""
-    pos, limited = _follow(np.asarray(target_steps, dtype=float),
-                           np.asarray(rest_steps, dtype=float), float(v_max_steps_s),
-                           float(a_max_steps_s2), float(ts_s))
+    target: the stage's positions at the tick ends [steps] and the ticks that fell back.
+    ``smooth_steps`` is the unrounded reference the targets were rounded from (the board's
+    shaped output); without it only the exact tracking rule applies (as when homing)."""
+    target = np.asarray(target_steps, dtype=float)
+    smooth = np.full(target.size, np.nan) if smooth_steps is None else \
+        np.asarray(smooth_steps, dtype=float)
+    if smooth.shape != target.shape:
+        raise ValueError(f"smooth_steps has shape {smooth.shape}, the targets {target.shape}")
+    pos, limited = _follow(target, np.asarray(rest_steps, dtype=float), float(v_max_steps_s),
+                           float(a_max_steps_s2), float(ts_s), smooth)
     return pos[1:], int(limited)
 
 
@@ -250,7 +293,8 @@ def stepper(t_ref: np.ndarray, ref_rad: np.ndarray, v_max: float, a_max: float,
     if mode == "follow":
         rest = np.full(ticks.size, ticks[-1]) if rest_rad is None else \
             np.round(np.asarray(rest_rad) / step)
-        pos, limited = follow_steps(ticks, rest, v_max / step, a_max / step, ts)
+        pos, limited = follow_steps(ticks, rest, v_max / step, a_max / step, ts,
+                                    np.asarray(ref_rad, dtype=float) / step)
         lag = float(np.max(np.abs(pos - ticks))) * step
         t = np.append(t_ref, t_ref[-1] + ts)
         path = np.concatenate([[ticks[0]], pos]) * step

@@ -126,5 +126,6 @@ def test_running_in_chunks_is_running_frame_by_frame():
     got = whole.run(angles)
     motor = [single.run(angles[i:i + 1]).motor[0] for i in range(angles.size)]
     assert np.array_equal(got.motor, motor)
-    assert np.array_equal(whole._f, single._f) and np.array_equal(whole._i, single._i)
+    assert np.array_equal(whole._f, single._f, equal_nan=True)  # NaN: no last target
+    assert np.array_equal(whole._i, single._i)
     assert np.array_equal(whole.ring, single.ring)

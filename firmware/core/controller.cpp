@@ -58,8 +58,8 @@ void Controller::tick_homing(float dt, float accel) {
   const double travel = fabs(double(homing_start_ - stepper_->position()));
   if (stepper_->hall()) {
     stepper_->set_position(0);  // and stand still: the homing speed is slow
-    follower_.v = 0.0f;
-    follower_.limited = 0;  // counted from here: homing runs at its speed limit by design
+    follower_ = Follower();  // at rest, no reference yet; limited counted from here: homing
+                             // runs at its speed limit by design
     stepper_->run_speed(0.0f);
     homed_ = true;
     turns_ = 0;  // a new zero: the count of turns starts again
@@ -85,7 +85,8 @@ void Controller::tick_motion(float dt, float accel) {
     last_shaped_ = router_.step(float(last_limited_));  // y = Σ_k h_k * u_k [steps]
     stepper_->run_speed(follower_.next(lroundf(last_shaped_), stepper_->position(),
                                        lround(last_limited_), dt,
-                                       to_steps(max_speed_deg_s_), accel));
+                                       to_steps(max_speed_deg_s_), accel,
+                                       double(last_shaped_)));
   } else {
     stepper_->run_speed(follower_.brake(dt, accel));
   }
@@ -105,6 +106,7 @@ void Controller::rebase() {
   last_limited_ -= double(d);           // s ← s − k·rev
   router_.shift(float(d));              // x_{k−i} ← x_{k−i} − k·rev (float32, class 0)
   last_shaped_ = last_shaped_ - float(d);
+  follower_.shift(double(d));           // its last reference and target too
   homing_start_ -= d;
   turns_ += k;                          // the absolute position is p + turns·rev
 }

@@ -12,7 +12,7 @@ double Follower::braking_speed(double distance, float dt, float accel) {
 }
 
 float Follower::next(double target, double position, double rest, float dt, float v_max,
-                     float accel) {
+                     float accel, double smooth) {
   if (!(dt > 0.0f)) return v;  // no time passed: keep the speed
   const double e = target - position;
   const double v_track = e / dt;                 // v = e/dt reaches the target by the next tick
@@ -20,7 +20,19 @@ float Follower::next(double target, double position, double rest, float dt, floa
   const bool can_stop = fabs(v_track) <= braking_speed(rest - target, dt, accel) + dv_max;
   const bool within_speed = fabs(v_track) <= v_max;
   const bool within_accel = fabs(v_track - v) <= dv_max * (1 + 1e-6);
-  if (within_speed && within_accel && can_stop) {
+  const double step = smooth - last_smooth;      // σ_k [steps per tick]; NaN if unknown
+  const double da = dv_max * dt * (1 + 1e-6);    // a·dt² [steps per tick²]
+  const bool quantised =  // on the last target and the smooth reference keeps the limits
+      isfinite(step) && isfinite(last_step) && position == last_target && within_speed &&
+      fabs(e - (position - last_position)) <= da + 2.0 && fabs(step) <= double(v_max) * dt &&
+      fabs(step - last_step) <= da &&
+      fabs(step) / dt <= braking_speed(rest - smooth, dt, accel) + dv_max;
+  const bool track = (within_speed && within_accel && can_stop) || quantised;
+  last_smooth = smooth;
+  last_step = step;
+  last_target = track ? target : NAN;  // where a tracking tick takes the stage
+  last_position = position;
+  if (track) {
     v = float(v_track);
     return v;
   }
@@ -34,6 +46,7 @@ float Follower::next(double target, double position, double rest, float dt, floa
 }
 
 float Follower::brake(float dt, float accel) {
+  last_smooth = last_step = last_target = last_position = NAN;  // not following
   const float dv = accel * dt;  // v ← v − sign(v)·min(|v|, a·dt)
   v = fabsf(v) <= dv ? 0.0f : (v > 0 ? v - dv : v + dv);
   return v;

@@ -11,10 +11,11 @@ first lets the stage move at the previous tick's speed, then the core decides th
 from the position it reads, then re-bases:
 
     frame:  s ← limit(deg, p)                                  (p = the stage's whole steps)
-    tick:   x ← x + v·dt;  p ← round(x);  y ← router(s);  v ← follower(round(y), p, round(s))
+    tick:   x ← x + v·dt;  p ← round(x);  y ← router(s);  v ← follower(round(y), p, round(s), y)
             |u_j| ≥ rev (class j ≥ 1): whole turns m of u_j and its history move to class 0
             if |p| ≥ rev:  k = trunc(p/rev);  x ← p − k·rev;  s, y −= k·rev, and class 0's
-                           level and history and the router's previous target;  turns += k
+                           level and history, the router's previous target and the
+                           follower's last reference and target;  turns += k
 
 ``run`` returns, per frame, what the virtual board's ``--trace`` prints: the limited target, the
 shaped output and where this tick's speed takes the stage, in unwrapped steps (+ turns·rev).
@@ -103,7 +104,9 @@ def _level(ring, offs, levels, rev32):
 
 @numba.njit  # not cached: numba's cache would keep a stale copy of the planning rules it calls
 def _run(deg, taps, ring, offs, heads, levels, edges, fstate, istate, out):
-    """``fstate`` = [x, v, s, y, since, v_max, accel, idle_deg, idle_delay, min, max, dt, prev],
+    """``fstate`` = [x, v, s, y, since, v_max, accel, idle_deg, idle_delay, min, max, dt, prev,
+    the follower's history (last shaped output, its last step, last target if that tick
+    tracked, last position; NaN: none)],
     ``istate`` = [-, turns, state, limited, rev]; the router's state in ``offs`` (class k's
     taps and history are ``[offs[k], offs[k + 1])``), ``heads``, ``levels``, ``edges`` [steps]
     and ``fstate[12]`` (its previous target). Writes ``out[k] = (s, y, motor, turns)``."""
@@ -113,6 +116,7 @@ def _run(deg, taps, ring, offs, heads, levels, edges, fstate, istate, out):
     lo, hi, dt = fstate[9], fstate[10], np.float32(fstate[11])
     turns, state, limited, rev = istate[1], istate[2], istate[3], istate[4]
     prev = np.float32(fstate[12])
+    hist = fstate[13:17]  # a view: follower_next updates the board's state in place
     rev32 = np.float32(rev)
     unlimited = lo == -UNLIMITED_STEPS and hi == UNLIMITED_STEPS
     for k in range(deg.size):
@@ -133,7 +137,7 @@ def _run(deg, taps, ring, offs, heads, levels, edges, fstate, istate, out):
         yr = yr if y >= 0 else -yr
         sr = math.floor(abs(s) + 0.5)
         sr = sr if s >= 0 else -sr
-        v_new, lim = follower_next(v, yr, p, sr, dt, v_max, accel)
+        v_new, lim = follower_next(v, yr, p, sr, dt, v_max, accel, np.float64(y), hist)
         v = np.float32(v_new)  # the firmware's follower keeps a float
         limited += lim
         _level(ring, offs, levels, rev32)
@@ -146,6 +150,9 @@ def _run(deg, taps, ring, offs, heads, levels, edges, fstate, istate, out):
             _shift_class(ring, offs, levels, 0, d32)
             prev = np.float32(prev - d32)
             y = np.float32(y - d32)
+            hist[0] -= np.float64(d)  # Follower::shift: its last reference, target, position
+            hist[2] -= np.float64(d)
+            hist[3] -= np.float64(d)
             turns += kk
         wrap = np.float64(turns) * rev
         out[k, 0] = np.float64(int(s)) + wrap  # the trace prints int32(s): toward zero
@@ -184,7 +191,7 @@ class BoardModel:
                             np.float32(np.float32(v_max_deg_s) * per_deg),
                             np.float32(np.float32(a_max_deg_s2) * per_deg),
                             float(np.float32(idle_deg)), idle_delay_s, -UNLIMITED_STEPS,
-                            UNLIMITED_STEPS, TICK_S32, 0.0])
+                            UNLIMITED_STEPS, TICK_S32, 0.0, np.nan, np.nan, np.nan, np.nan])
         self._i = np.array([0, 0, IDLE, 0, self.rev], dtype=np.int64)
 
     def run(self, angles_deg, wire: bool = True) -> BoardTrace:

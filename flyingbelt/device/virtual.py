@@ -111,6 +111,7 @@ def firmware_vs_follower(trace: str | Path, n_frames: int, v_max_deg_s: float = 
     per_deg = (steps_per_rev or STEPS_PER_REV) / 360.0
     # the firmware rounds half away from zero (lroundf)
     targets = np.sign(rows["shaped_steps"]) * np.floor(np.abs(rows["shaped_steps"]) + 0.5)
+    # and takes the unrounded output as the smooth reference (the trace's 4 decimals of it)
     pos, _ = follow_steps(targets, rows["target_steps"], v_max_deg_s * per_deg,
-                          a_max_deg_s2 * per_deg)
+                          a_max_deg_s2 * per_deg, smooth_steps=rows["shaped_steps"])
     return rows, pos, float(np.max(np.abs(rows["motor_steps"] - pos)))
