@@ -105,13 +105,13 @@ def _quantised(e, position, hist, step, within_speed, rest_minus_smooth, v_max, 
     tick, and the smooth reference keeps the limits itself (its step ``step``, the last one
     ``hist[1]``), so the rounded increment is tracked. ``hist`` = [last smooth, last step, last
     target (NaN after a fallback), last position]; ``braking`` is the braking speed in the
-    arithmetic in use."""
+    arithmetic in use. It can stop where it ends, within half a step of the rounded rest."""
     dv_max = accel * dt
     da = dv_max * dt * (1 + 1e-6)
     return (np.isfinite(step) and np.isfinite(hist[1]) and position == hist[2] and within_speed
             and abs(e - (position - hist[3])) <= da + 2.0 and abs(step) <= v_max * dt
             and abs(step - hist[1]) <= da
-            and abs(step) / dt <= braking(rest_minus_smooth, dt, accel) + dv_max)
+            and abs(step) / dt <= braking(abs(rest_minus_smooth) + 0.5, dt, accel) + dv_max)
 
 
 @numba.njit(cache=True)

@@ -22,11 +22,12 @@ float Follower::next(double target, double position, double rest, float dt, floa
   const bool within_accel = fabs(v_track - v) <= dv_max * (1 + 1e-6);
   const double step = smooth - last_smooth;      // σ_k [steps per tick]; NaN if unknown
   const double da = dv_max * dt * (1 + 1e-6);    // a·dt² [steps per tick²]
-  const bool quantised =  // on the last target and the smooth reference keeps the limits
+  const bool quantised =  // on the last target, the smooth reference keeps the limits (rest
+                          // is rounded: the smooth one ends within ½ step of it)
       isfinite(step) && isfinite(last_step) && position == last_target && within_speed &&
       fabs(e - (position - last_position)) <= da + 2.0 && fabs(step) <= double(v_max) * dt &&
       fabs(step - last_step) <= da &&
-      fabs(step) / dt <= braking_speed(rest - smooth, dt, accel) + dv_max;
+      fabs(step) / dt <= braking_speed(fabs(rest - smooth) + 0.5, dt, accel) + dv_max;
   const bool track = (within_speed && within_accel && can_stop) || quantised;
   last_smooth = smooth;
   last_step = step;

@@ -14,7 +14,7 @@
 //              whole-step rate changes by at most a·dt² + 2 steps per tick, and the smooth
 //              (unrounded) reference s keeps the limits itself: with σ_k = s_k − s_{k−1}
 //              [steps per tick], |σ_k| ≤ v_max·dt, |σ_k − σ_{k−1}| ≤ a·dt² and
-//              |σ_k|/dt ≤ v_b(rest − s_k) + a·dt;
+//              |σ_k|/dt ≤ v_b(|rest − s_k| + ½) + a·dt (rest is s's end rounded);
 // otherwise it falls back to the trapezoid step and counts in `limited`.
 // Why: the target r_k is s_k rounded to whole steps, so its second difference reaches a·dt² + 2
 // steps even where s keeps a exactly (2 steps/tick² at 720°/s², 10 000 steps/rev, 10 ms): the

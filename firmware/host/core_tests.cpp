@@ -279,6 +279,89 @@ static void test_follower_tracking_accel() {
   CHECK(h.limited > 0);
 }
 
+// A smooth reference from rest at x0 [steps]: accelerating at f·a for 20 ticks, cruising for
+// 30, slowing at f·a to rest, holding for 30; the motion starts `phase` of a tick after a tick,
+// so its samples are not whole steps and their rounding is not a·dt²-regular.
+static std::vector<double> ramp_reference(double x0, double f, double a_dt2, double phase) {
+  const double a = f * a_dt2, t1 = 20.0, t2 = 30.0, v = a * t1;  // [steps, ticks]
+  auto q = [&](double t) {  // the continuous motion, t [ticks] after its start
+    if (t <= 0.0) return 0.0;
+    if (t <= t1) return 0.5 * a * t * t;
+    if (t <= t1 + t2) return 0.5 * a * t1 * t1 + v * (t - t1);
+    const double u = fmin(t - t1 - t2, t1);
+    return 0.5 * a * t1 * t1 + v * t2 + v * u - 0.5 * a * u * u;
+  };
+  std::vector<double> s;
+  for (int k = 0; k <= 100; ++k) s.push_back(x0 + q(k - phase));
+  return s;
+}
+
+struct FollowRun {
+  uint32_t limited = 0;
+  bool on_target = true;    // at each tick's end the stage is on that tick's rounded target
+  double off_smooth = 0.0;  // the largest |stage − smooth reference| at the tick ends [steps]
+  double max_dinc = 0.0;    // the largest change of the stage's steps per tick
+  double max_d2r = 0.0;     // the largest |second difference| of the rounded reference
+};
+
+// The follower on `s` (the smooth value passed or not), as the stage would run it: x ← x + v·dt,
+// whole-step positions. With rev > 0 the positions are re-based by whole "turns" of rev steps
+// as the controller does (the reference, the stage and the follower's memory shift together).
+static FollowRun follow_reference(const std::vector<double>& s, bool pass_smooth,
+                                  double rev = 0.0) {
+  const float dt = 0.01f, vmax = 5000.0f, acc = 20000.0f;
+  fb::Follower f;
+  FollowRun out;
+  double x = double(lround(s[0])), shift = 0.0, inc_prev = 0.0;
+  const double rest = double(lround(s.back()));
+  for (size_t k = 0; k < s.size(); ++k) {
+    const double sk = s[k] - shift, r = double(lround(s[k])) - shift;
+    const double p = floor(x + 0.5);
+    const double v = f.next(r, p, rest - shift, dt, vmax, acc, pass_smooth ? sk : NAN);
+    x += double(v) * dt;
+    const double p_end = floor(x + 0.5);
+    out.on_target = out.on_target && p_end == r;
+    out.off_smooth = fmax(out.off_smooth, fabs(p_end - sk));
+    if (k > 0) out.max_dinc = fmax(out.max_dinc, fabs((p_end - p) - inc_prev));
+    inc_prev = p_end - p;
+    if (k >= 2) out.max_d2r = fmax(out.max_d2r, fabs(double(lround(s[k])) -
+                                   2.0 * double(lround(s[k - 1])) + double(lround(s[k - 2]))));
+    if (rev > 0 && fabs(p_end) >= rev) {  // re-base as Controller::rebase, whole turns away
+      const double d = rev * trunc(p_end / rev);
+      x -= d, shift += d;
+      f.shift(d);
+    }
+  }
+  out.limited = f.limited;
+  return out;
+}
+
+// Whole-step rounding is quantisation, not acceleration: a smooth reference at exactly the
+// acceleration limit has rounded second differences above a·dt², so without the smooth value
+// the follower falls back; with it, it tracks every tick, each tick's end on that tick's
+// rounded target (within half a step of the smooth one), its step rate changing by at most
+// a·dt² + 2 steps per tick. At 1.05·a it still falls back. Re-basing whole turns changes nothing.
+static void test_follower_quantised() {
+  const float dt = 0.01f, acc = 20000.0f;
+  const double a_dt2 = double(acc) * dt * dt;  // 2 steps per tick² (720°/s² at 10 ms)
+  const double phases[] = {0.3, 0.55, 0.77, 0.13, 0.6, 0.91, 0.45};
+  int i = 0;
+  for (double x0 : {0.0, 0.13, 0.37, 0.5, 0.71, -0.29, 1234.9}) {
+    const double phase = phases[i++];
+    const std::vector<double> s = ramp_reference(x0, 1.0, a_dt2, phase);
+    const FollowRun q = follow_reference(s, true);
+    CHECK(q.max_d2r > a_dt2 + 0.5);  // the rounding really exceeds the limit somewhere
+    CHECK(q.limited == 0);
+    CHECK(q.on_target);
+    CHECK(q.off_smooth <= 0.5 + 1e-9);
+    CHECK(q.max_dinc <= a_dt2 + 2.0 + 1e-9);
+    CHECK(follow_reference(s, false).limited > 0);  // the smooth value unknown: falls back
+    const FollowRun t = follow_reference(s, true, 37.0);  // re-based every 37 steps
+    CHECK(t.limited == 0 && t.on_target && t.max_dinc == q.max_dinc);
+    CHECK(follow_reference(ramp_reference(x0, 1.05, a_dt2, phase), true).limited > 0);
+  }
+}
+
 // STOP in the middle of a move brakes at the acceleration limit to a standstill.
 static void test_stop_brakes() {
   TestFlash flash;
@@ -315,6 +398,7 @@ int main(int argc, char** argv) {
   test_idle_return();
   test_follower();
   test_follower_tracking_accel();
+  test_follower_quantised();
   test_stop_brakes();
   return test_summary();
 }
