@@ -302,6 +302,7 @@ struct FollowRun {
   double off_smooth = 0.0;  // the largest |stage − smooth reference| at the tick ends [steps]
   double max_dinc = 0.0;    // the largest change of the stage's steps per tick
   double max_d2r = 0.0;     // the largest |second difference| of the rounded reference
+  double excess = 0.0;      // the largest |inc_j − inc_i| − a·dt²·(j − i) over ticks i < j
 };
 
 // The follower on `s` (the smooth value passed or not), as the stage would run it: x ← x + v·dt,
@@ -312,7 +313,9 @@ static FollowRun follow_reference(const std::vector<double>& s, bool pass_smooth
   const float dt = 0.01f, vmax = 5000.0f, acc = 20000.0f;
   fb::Follower f;
   FollowRun out;
+  const double a_dt2 = double(acc) * dt * dt;
   double x = double(lround(s[0])), shift = 0.0, inc_prev = 0.0;
+  std::vector<double> incs;
   const double rest = double(lround(s.back()));
   for (size_t k = 0; k < s.size(); ++k) {
     const double sk = s[k] - shift, r = double(lround(s[k])) - shift;
@@ -324,6 +327,9 @@ static FollowRun follow_reference(const std::vector<double>& s, bool pass_smooth
     out.off_smooth = fmax(out.off_smooth, fabs(p_end - sk));
     if (k > 0) out.max_dinc = fmax(out.max_dinc, fabs((p_end - p) - inc_prev));
     inc_prev = p_end - p;
+    incs.push_back(inc_prev);
+    for (size_t i = 0; i < k; ++i)
+      out.excess = fmax(out.excess, fabs(incs[k] - incs[i]) - a_dt2 * double(k - i));
     if (k >= 2) out.max_d2r = fmax(out.max_d2r, fabs(double(lround(s[k])) -
                                    2.0 * double(lround(s[k - 1])) + double(lround(s[k - 2]))));
     if (rev > 0 && fabs(p_end) >= rev) {  // re-base as Controller::rebase, whole turns away
@@ -358,8 +364,23 @@ static void test_follower_quantised() {
     CHECK(follow_reference(s, false).limited > 0);  // the smooth value unknown: falls back
     const FollowRun t = follow_reference(s, true, 37.0);  // re-based every 37 steps
     CHECK(t.limited == 0 && t.on_target && t.max_dinc == q.max_dinc);
+    CHECK(q.excess <= 2.0 + 1e-9);  // rounding does not accumulate: a·dt² per tick, ±2 steps
     CHECK(follow_reference(ramp_reference(x0, 1.05, a_dt2, phase), true).limited > 0);
+    const FollowRun fast = follow_reference(ramp_reference(x0, 1.2, a_dt2, phase), true);
+    CHECK(fast.limited > 0 && fast.excess <= 2.0 + 1e-9);  // beyond a: the limit holds
   }
+  // whatever the smooth value says, the stage's step rate changes by at most a·dt² + 2 steps
+  // per tick: at 10 steps per tick on its (rounded) target, a still smooth value cannot stop it
+  fb::Follower f;
+  double p = 0.0;
+  for (int k = 1; k <= 5; ++k) {  // tracked exactly: 2, 4, 6, 8, 10 steps per tick
+    const double r = p + 2.0 * k;
+    f.next(r, p, 1e9, dt, 5000.0f, acc, k >= 4 ? 7.0 : NAN);
+    p = r;
+  }
+  CHECK(f.limited == 0);
+  const float v = f.next(p, p, 1e9, dt, 5000.0f, acc, 7.0);  // smooth: at rest since 2 ticks
+  CHECK(f.limited == 1 && fabsf(v - 1000.0f) <= acc * dt * 1.0001f);
 }
 
 // STOP in the middle of a move brakes at the acceleration limit to a standstill.
