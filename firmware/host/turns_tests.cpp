@@ -216,11 +216,51 @@ static void test_fir_shift() {
   }
 }
 
+// A shaper that uses the whole acceleration limit (a trapezoid of taps: a 100° move speeds up at
+// 0.99·a, cruises and slows down at 0.99·a), on moves that re-base a turn in their middle: the
+// stage tracks the rounded shaped reference every tick although its rounding accelerates beyond
+// a (the follower's quantised rule), and re-basing does not disturb it.
+static void test_full_acceleration_across_turns() {
+  std::vector<float> taps;
+  const int n = 20, m = 50;  // Σ = n·(n + m) = 1400: 100° = 2777.8 steps → 1.98 steps/tick²
+  for (int i = 1; i <= n; ++i) taps.push_back(float(i) / 1400.0f);
+  for (int i = 0; i < m; ++i) taps.push_back(float(n) / 1400.0f);
+  for (int i = n - 1; i >= 1; --i) taps.push_back(float(i) / 1400.0f);
+  for (double start : {0.0, 7.0, 52.0, 93.0}) {  // where in a move the turn is re-based
+    TestFlash flash;
+    Board b(&flash);
+    CHECK(upload(b, taps));
+    CHECK(b.home());
+    CHECK(is_ok(b.send("IDLE 0 86400"), "IDLE"));
+    Streamer s(b);
+    int off = 0, rebases = 0;
+    double r1 = 0.0, r2 = 0.0, max_d2r = 0.0;
+    int32_t turns = b.ctl->turns();
+    for (int move = 0; move <= 18; ++move) {  // to the start, then 5 turns in 100° moves
+      for (int k = 0; k < 200; ++k) {
+        s.frame(wrap180(start + 100.0 * move));
+        const double r = b.ctl->unwrapped(lroundf(b.ctl->shaped_steps()));
+        off += move > 0 && s.abs_pos() != r;  // at the tick's end on the rounded reference
+        max_d2r = fmax(max_d2r, fabs(r - 2.0 * r1 + r2));
+        r2 = r1, r1 = r;
+        rebases += b.ctl->turns() != turns;
+        turns = b.ctl->turns();
+      }
+    }
+    CHECK(max_d2r >= 3.0);  // the rounded reference accelerates beyond a·dt² = 2 steps/tick²
+    CHECK(rebases == 5);
+    CHECK(off == 0);
+    CHECK(b.ctl->follower().limited == 0);
+    CHECK(fabs(s.abs_pos() - (start + 1800.0) / 360.0 * kRev) < 1.0);
+  }
+}
+
 int main() {
   test_fir_shift();
   test_rebase_is_continuous_and_only_unlimited();
   test_random_targets_do_not_wind_up();
   test_fast_circling_is_followed();
   test_seven_thousand_turns();
+  test_full_acceleration_across_turns();
   return test_summary();
 }
