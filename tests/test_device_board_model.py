@@ -11,8 +11,8 @@ from flyingbelt.device import BeltClient
 from flyingbelt.device.board_model import BoardModel
 from flyingbelt.device.strategies import default_strategy
 from flyingbelt.device.virtual import VirtualBoard
-from flyingbelt.planning import STEPS_PER_REV, limit_steps, rebase_turns
-from flyingbelt.shaping import default_shaper
+from flyingbelt.planning import STEPS_PER_REV, follow_steps, limit_steps, rebase_turns
+from flyingbelt.shaping import Shaper, default_shaper
 
 REV = STEPS_PER_REV
 
@@ -129,3 +129,39 @@ def test_running_in_chunks_is_running_frame_by_frame():
     assert np.array_equal(whole._f, single._f, equal_nan=True)  # NaN: no last target
     assert np.array_equal(whole._i, single._i)
     assert np.array_equal(whole.ring, single.ring)
+
+
+def full_acceleration_shaper() -> Shaper:
+    """A trapezoid of taps: a 100° move (2777.8 steps) speeds up at 0.99·720°/s² for 20 ticks,
+    cruises and slows down at the same rate; its samples, rounded, accelerate beyond the limit."""
+    n, m = 20, 50
+    up = np.arange(1.0, n + 1)
+    taps = np.concatenate([up, np.full(m, float(n)), up[-2::-1]])
+    return Shaper(taps / taps.sum(), 0.01)
+
+
+def test_a_shaper_at_the_full_acceleration_is_tracked_to_the_step_on_board_and_model(tmp_path):
+    # 100° moves, five turns re-based on the way: the board and the model agree to the step,
+    # neither falls back, and the old rule (without the unrounded shaped output) would have
+    shaper = full_acceleration_shaper()
+    angles = np.repeat(7.0 + 100.0 * np.arange(19), 200)
+    trace = tmp_path / "trace.csv"
+    with VirtualBoard(flash=tmp_path / "f.bin", lockstep=True, trace=trace) as vb, \
+            BeltClient(vb.port) as belt:
+        if not contract_board(belt):
+            pytest.skip("this firmware does not re-base turns yet (no tick_us= in HELLO)")
+        belt.upload(shaper)
+        belt.home()
+        assert belt.stream(angles, paced=False, window=32) == angles.size
+        st = belt.status()
+    model = BoardModel(shaper)
+    got = model.run(angles)
+    rows = np.genfromtxt(trace, delimiter=",", names=True)[-angles.size:]
+    assert got.turns[-1] == 5 and np.array_equal(rows["turns"], got.turns)
+    assert np.array_equal(rows["motor_steps"], got.motor)
+    assert int(st["limited"]) == model.limited == 0
+    r = np.sign(got.shaped) * np.floor(np.abs(got.shaped) + 0.5)
+    assert np.max(np.abs(np.diff(r, 2))) >= 3  # the rounding accelerates beyond 2 steps/tick²
+    np.testing.assert_array_equal(got.motor, r)  # on the rounded reference at each tick's end
+    rest = np.sign(got.target) * np.floor(np.abs(got.target) + 0.5)
+    assert follow_steps(r, rest, 5000.0, 20000.0)[1] > 0

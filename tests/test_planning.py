@@ -143,3 +143,80 @@ def test_follower_never_tracks_beyond_the_speed_limit():
     assert np.max(np.abs(np.diff(np.concatenate([[0.0], v])))) <= a_max * dt * (1 + 1e-6)
     assert limited >= int(np.sum(inc * 100 > v_max))
     assert pos[-1] == pytest.approx(target[-1], abs=0.5) and v[-1] == 0.0
+
+
+def _ramp_reference(x0, f, a_dt2, phase):
+    """A smooth reference [steps] from rest at x0: speeding up at f·a for 20 ticks, cruising for
+    30, slowing at f·a to rest, holding; starting ``phase`` of a tick after a tick (so its
+    samples are not whole steps)."""
+    a, t1, t2 = f * a_dt2, 20.0, 30.0
+    v = a * t1
+    t = np.clip(np.arange(101) - phase, 0.0, None)
+    u = np.clip(t - t1 - t2, 0.0, t1)
+    q = np.where(t <= t1, 0.5 * a * t**2,
+                 np.where(t <= t1 + t2, 0.5 * a * t1**2 + v * (t - t1),
+                          0.5 * a * t1**2 + v * t2 + v * u - 0.5 * a * u**2))
+    return x0 + q
+
+
+def _half_away(x):
+    return np.sign(x) * np.floor(np.abs(x) + 0.5)  # lround
+
+
+@pytest.mark.parametrize("x0, phase", [(0.13, 0.3), (0.37, 0.55), (0.71, 0.77), (-0.29, 0.91),
+                                       (1234.9, 0.45)])
+def test_follower_takes_whole_step_rounding_as_quantisation_not_acceleration(x0, phase):
+    # a smooth reference at exactly the acceleration limit (720°/s² = 2 steps/tick² at 10 ms),
+    # rounded to whole steps: its rounded second differences exceed the limit, so without the
+    # smooth reference the follower falls back; with it, it tracks every tick, on the rounded
+    # target at each tick's end (within half a step of the smooth one), its whole-step rate
+    # changing by at most a·dt² per tick plus 2 steps, over any span of ticks
+    v_max, a_max, dt = 5000.0, 20000.0, 0.01
+    a_dt2 = a_max * dt * dt
+    s = _ramp_reference(x0, 1.0, a_dt2, phase)
+    r = _half_away(s)
+    rest = np.full(r.size, r[-1])
+    assert np.max(np.abs(np.diff(r, 2))) > a_dt2 + 0.5  # the rounding really exceeds it
+    pos, limited = follow_steps(r, rest, v_max, a_max, dt, smooth_steps=s)
+    assert limited == 0
+    np.testing.assert_array_equal(pos, r)
+    assert np.max(np.abs(pos - s)) <= 0.5
+    inc = np.diff(np.concatenate([[r[0]], pos]))
+    span = np.abs(np.arange(inc.size)[:, None] - np.arange(inc.size)[None, :])
+    assert np.max(np.abs(inc[:, None] - inc[None, :]) - a_dt2 * span) <= 2.0 + 1e-9
+    assert follow_steps(r, rest, v_max, a_max, dt)[1] > 0  # without it: the old fallback
+    # beyond the limit it still falls back, and the stage keeps a·dt² per tick (± 2 steps)
+    for f in (1.05, 1.2):
+        s2 = _ramp_reference(x0, f, a_dt2, phase)
+        r2 = _half_away(s2)
+        pos2, limited2 = follow_steps(r2, np.full(r2.size, r2[-1]), v_max, a_max, dt,
+                                      smooth_steps=s2)
+        inc2 = np.diff(np.concatenate([[r2[0]], np.floor(pos2 + 0.5)]))  # whole steps
+        assert limited2 > 0
+        assert np.max(np.abs(inc2[:, None] - inc2[None, :]) - a_dt2 * span) <= 2.0 + 1e-9
+
+
+def test_stepper_tracks_a_reference_at_the_acceleration_limit():
+    # the public model on a reference that speeds up and slows down at exactly 720°/s²: the
+    # stage is on the rounded reference one tick later, all along, never limited
+    dt, a_max, v_max = 0.01, 720 * DEG, 180 * DEG
+    step = 2 * math.pi / 10000
+    s = _ramp_reference(0.0, 1.0, a_max / step * dt * dt, 0.4) * step + 0.3 * step
+    t = np.arange(s.size) * dt
+    motion, rep = stepper(t, s, v_max, a_max)
+    assert rep.limited_s == 0.0
+    x = motion(np.append(t, t[-1] + dt))[0][1:]
+    np.testing.assert_allclose(x, np.round(s / step) * step, atol=1e-9)
+    assert rep.max_lag_rad == pytest.approx(0.0, abs=1e-9)
+
+
+def test_a_smooth_reference_never_jumps_the_stages_rate():
+    # whatever the smooth reference says (here: at rest for two ticks), the stage's whole-step
+    # rate changes by at most a·dt² + 2 steps per tick: tracked up to 10 steps per tick, it is
+    # not stopped dead by a target that stands still, it brakes (a fallback)
+    target = np.array([0.0, 2, 6, 12, 20, 30, 30])
+    smooth = np.array([np.nan, np.nan, np.nan, np.nan, 7.0, 7.0, 7.0])
+    pos, limited = follow_steps(target, np.full(7, 1e9), 5000.0, 20000.0, 0.01, smooth)
+    np.testing.assert_allclose(pos[:6], target[:6], atol=1e-9)
+    assert limited == 1
+    assert pos[6] - pos[5] == pytest.approx(10.0 - 2.0)  # braking at a: 2 steps per tick less
