@@ -22,7 +22,7 @@ from flyingbelt import load_belt, quick
 from flyingbelt.model.linear import linearize
 from flyingbelt.moves import sweeps
 from flyingbelt.moves.deflection import participations
-from flyingbelt.moves.minimax import FACTORS, Limits, design_minimax, worst_swing
+from flyingbelt.moves.minimax import FACTORS, Limits, Swift, design_minimax, worst_swing
 from flyingbelt.moves.strategy import (
     MINIMAX_TAPS,
     SWIFT,
@@ -164,17 +164,21 @@ def swift_scan(belt, modes) -> None:
     print("\nthe swift class (monotone, all of the acceleration, moves of 60°..180°, twist on "
           "the way ≤ 10°): 180° settle [s], α − ε2 / twist pk-pk nominal, −5 %, +5 % [deg], "
           "ticks the follower fell back")
-    rows = [(n, 720, True) for n in ((521, 541) if quick() else (501, 521, 541))]
-    rows += [(541, 360, True), (541, 720, False)]
-    for n, a, quantised in tqdm(rows, desc="swift scan", file=sys.stderr):
+    rows = [(f"{n} taps", n, 720, SWIFT, True) for n in ((521, 541) if quick() else
+                                                           (501, 521, 541))]
+    rows += [("541 taps, the nominal frequency weighted like the band's edges", 541, 720,
+              Swift(nominal_weight=1.0), True),
+             ("541 taps on 360°/s² (what the whole-step margin leaves)", 541, 360, SWIFT, True),
+             ("541 taps, the follower counting the rounding as acceleration", 541, 720, SWIFT,
+              False)]
+    for label, n, a, spec, quantised in tqdm(rows, desc="swift scan", file=sys.stderr):
         shaper, worst = design_minimax(modes, 0.01, n, math.pi, Limits(180 * DEG, a * DEG),
-                                       swift=SWIFT)
+                                       swift=spec)
         s = single(shaper, "swift")
         sc = Scenario() if quantised else Scenario(stepper_mode="follow_rounded")
         m = sweeps.settle_move(belt, s, math.pi, sc=sc)
         rob = sweeps.true_frequencies(belt, {"s": s}, [0.95, 1.05], sc=sc)["s"]
         limited = sweeps.limited_ticks(s, [(0.0, math.pi)], 8.0, sc=sc)
-        label = f"{n} taps, {a}°/s²" + ("" if quantised else ", rounding counted as acceleration")
         print(f"  {label}: worst |I| {worst:.3f}, settles {_s(m.settle_s)}, "
               f"{m.torsion_pkpk_deg:.2f}/{m.twist_pkpk_deg:.2f}, " + ", ".join(
                   f"{r.torsion_pkpk_deg:.2f}/{r.twist_pkpk_deg:.2f}" for _, r in rob)

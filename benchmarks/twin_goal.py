@@ -25,9 +25,10 @@ from flyingbelt.twin.run import TwinConfig, belts_of, drive, perceive
 from flyingbelt.twin.strategies import NEW, build
 from flyingbelt.twin.targets import belt_targets
 
-OTHERS = ("h2", "h2_turns", "move_aware")
+OTHERS = ("h2", "h2_turns", "move_aware", "move_aware_swift")
 FIGURES = ("torsion_rms_deg", "torsion_peak_deg", "twist_rms_deg", "twist_peak_deg")
 LAG_BUDGET_S = 0.3
+SWIFT = "move_aware_swift"
 
 
 def scene(seed: int):
@@ -62,11 +63,13 @@ def variants(params, modes, weights, strategies, data) -> None:
         print(f"  {NEW}, {label} | {row(metrics(params, s, label, *data))}")
 
 
-def verdict(rows: dict) -> str:
-    new, h2 = rows[NEW], rows["h2"]
-    best = [f for f in FIGURES if all(getattr(new, f) <= getattr(rows[o], f) for o in OTHERS)]
+def verdict(rows: dict, name: str = NEW) -> str:
+    """Is ``name`` the quietest of them all on each figure, within the lag budget of h2's?"""
+    new, h2 = rows[name], rows["h2"]
+    rivals = [o for o in rows if o != name]
+    best = [f for f in FIGURES if all(getattr(new, f) <= getattr(rows[o], f) for o in rivals)]
     lag = new.lag_s - h2.lag_s
-    return (f"{NEW} best on {len(best)} of 4 ({', '.join(best) or 'none'}); lag {lag:+.2f} s "
+    return (f"{name} best on {len(best)} of 4 ({', '.join(best) or 'none'}); lag {lag:+.2f} s "
             f"against h2 ({'within' if lag <= LAG_BUDGET_S else 'over'} {LAG_BUDGET_S} s)")
 
 
@@ -90,6 +93,7 @@ def main() -> None:
         for n, m in rows.items():
             print(f"  {n:>18} | {row(m)}")
         print(f"  {verdict(rows)}")
+        print(f"  {verdict(rows, SWIFT)}")
     first = scene(args.seeds[0]) if args.sweep or args.variants else None
     if args.variants:
         variants(params, modes, weights, strategies, first)

@@ -284,17 +284,19 @@ def stepper(t_ref: np.ndarray, ref_rad: np.ndarray, v_max: float, a_max: float,
     sample, rounded to whole steps, to the motion layer). ``mode="follow"`` is the firmware's
     follower: constant speed per tick, so the motion is exactly piecewise linear; ``rest_rad``
     is where each tick's motion will end (the FIR's input; default: the reference's last value).
+    ``mode="follow_rounded"`` is the same follower without its quantised rule (the rounded
+    reference alone must keep the limits, as before it had one: for comparisons).
     ``mode="chase"`` is AccelStepper's rule, run every ``dt_s`` and splined on the ticks."""
-    if mode not in ("follow", "chase"):
-        raise ValueError(f"mode must be 'follow' or 'chase', got {mode!r}")
+    if mode not in ("follow", "follow_rounded", "chase"):
+        raise ValueError(f"mode must be 'follow', 'follow_rounded' or 'chase', got {mode!r}")
     step = 2 * math.pi / steps_per_rev
     ticks = np.round(np.asarray(ref_rad) / step)
     ts = float(t_ref[1] - t_ref[0])
-    if mode == "follow":
+    if mode != "chase":
         rest = np.full(ticks.size, ticks[-1]) if rest_rad is None else \
             np.round(np.asarray(rest_rad) / step)
-        pos, limited = follow_steps(ticks, rest, v_max / step, a_max / step, ts,
-                                    np.asarray(ref_rad, dtype=float) / step)
+        smooth = np.asarray(ref_rad, dtype=float) / step if mode == "follow" else None
+        pos, limited = follow_steps(ticks, rest, v_max / step, a_max / step, ts, smooth)
         lag = float(np.max(np.abs(pos - ticks))) * step
         t = np.append(t_ref, t_ref[-1] + ts)
         path = np.concatenate([[ticks[0]], pos]) * step

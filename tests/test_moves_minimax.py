@@ -8,7 +8,7 @@ import pytest
 from flyingbelt.moves.evaluate import run_targets
 from flyingbelt.moves.minimax import Limits, design_minimax, hat_basis, worst_swing
 from flyingbelt.moves.settle import move_settle
-from flyingbelt.moves.strategy import MINIMAX_TAPS, best, single
+from flyingbelt.moves.strategy import MINIMAX_TAPS, move_aware_minimax, single
 from flyingbelt.planning import shaped_reference, stepper
 from flyingbelt.shaping import design
 from flyingbelt.shaping.turns import turn_residual
@@ -19,7 +19,7 @@ LIMITS = Limits(180 * DEG, 720 * DEG)
 
 @pytest.fixture(scope="module")
 def strategy(paper_linear):
-    return best(paper_linear.modal_set())
+    return move_aware_minimax(paper_linear.modal_set())
 
 
 def test_hat_basis_interpolates_linearly_between_knots():

@@ -58,6 +58,25 @@ def test_the_follower_tracks_it_without_falling_back(large):
                             rest_rad=np.where(t > 0, move, 0.0))
         assert report.limited_s == 0.0, move
         assert report.max_lag_rad <= STEP_RAD  # within a whole step of the rounded reference
+    # without the quantised rule the rounding breaks the limit and the stage falls behind
+    t, ref = shaped_reference(large, math.pi, 8.0)
+    _, strict = stepper(t, ref, LIMITS.v_max, LIMITS.a_max, mode="follow_rounded",
+                        rest_rad=np.where(t > 0, math.pi, 0.0))
+    assert strict.limited_s > 0.1 and strict.max_lag_rad > 1 * DEG
+
+
+def test_the_boards_float32_filter_keeps_it_tracked(strategy):
+    """The board's own arithmetic (float32 router, float32 speed) from several start angles:
+    its rounding moves the smooth reference's second difference by ~5e-4 steps, which the
+    design's 1 % acceleration margin absorbs."""
+    from flyingbelt.device.board_model import BoardModel
+
+    for start in (-170.0, -97.3, 0.0, 33.3, 121.7):
+        board = BoardModel(strategy)
+        board.run(np.full(700, start))  # settle on the start angle (a jump: falls back)
+        before = board.limited
+        board.run(np.full(700, start + 180.0))
+        assert board.limited == before, start
 
 
 def test_worst_is_over_the_class_moves_and_the_band(large, paper_linear):
@@ -121,6 +140,8 @@ def test_the_margin_and_the_spec_are_checked():
         Swift(moves=())
     with pytest.raises(ValueError, match="positive"):
         Swift(twist_max_rad=0.0)
+    with pytest.raises(ValueError, match="'follow', 'follow_rounded' or 'chase'"):
+        stepper(np.arange(3) * 0.01, np.zeros(3), LIMITS.v_max, LIMITS.a_max, mode="trapezoid")
 
 
 def test_too_short_a_swift_class_is_refused(paper_linear):

@@ -45,14 +45,14 @@ def test_reproduce_writes_every_output(tmp_path, capsys):
     assert float(by["constant_velocity"]["actuator_transit_s"]) == pytest.approx(3.0, abs=0.15)
     with open(tmp_path / "table_extended.csv") as f:
         extended = {r["strategy"]: r for r in csv.DictReader(f)}
-    assert set(extended) == set(by) | {"h2_turns", "move_aware (ours)"}
+    assert set(extended) == set(by) | {"h2_turns", "move_aware_swift (ours)"}
     # the move-aware default's large class: the turn's swing cancelled, unlike the paper's H2
-    assert float(extended["move_aware (ours)"]["torsion_pkpk_deg"]) < \
+    assert float(extended["move_aware_swift (ours)"]["torsion_pkpk_deg"]) < \
         0.1 * float(by["h2"]["torsion_pkpk_deg"])
     assert float(extended["h2"]["twist_pkpk_deg"]) < float(by["h2"]["torsion_pkpk_deg"])
     out = capsys.readouterr().out
     assert "(57.2)" in out  # the paper's column beside ours
-    assert "| move_aware (ours) |" in out
+    assert "| move_aware_swift (ours) |" in out
     for actuator in ("(ideal joint;", "(stepper model;"):
         block = out.split(actuator)[1].split("residual torsion")[0]
         assert ": met" in block.split("h2_turns")[1].splitlines()[0], block

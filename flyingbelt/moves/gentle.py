@@ -14,7 +14,9 @@ subject to
   |I±(D_j, ω_s f)| ≤ ε (``moves.swing``; ε_nominal at f = 1 if given);
 * half the move done by ``half_s`` (Σ_{k < half_s/Ts} h_k ≥ ½): the buckle's lag behind its
   visitor is about when the turn is half done;
-* the stage's limits on the taps, with the follower's rounding margins (``minimax.Limits``).
+* the stage's limits on the taps: the speed with the whole-step margin (``minimax.Limits``),
+  the acceleration nearly all of it (``minimax.QUANTISED_A_MARGIN``: the follower counts the
+  rounding to whole steps as quantisation).
 
 The swing integrals are not convex: each iteration linearises them at the current taps, bounds
 each |I| by a regular octagon (|I| ≤ 1.08 ε) and solves the QP (Clarabel) within a trust region
@@ -34,7 +36,7 @@ from scipy import sparse
 from flyingbelt.modes import ModalSet
 from flyingbelt.moves.classes import raise_orders
 from flyingbelt.moves.deflection import deflection_matrix
-from flyingbelt.moves.minimax import FACTORS, Limits, hat_basis
+from flyingbelt.moves.minimax import FACTORS, QUANTISED_A_MARGIN, Limits, hat_basis
 from flyingbelt.moves.swing import DIRECTIONS, octagon_cuts, swing_integrals
 from flyingbelt.shaping import Shaper
 from flyingbelt.shaping.conditions import equality_system
@@ -92,7 +94,7 @@ class _Problem:
         a_eq, self.b_eq = equality_system(torsion, n, ts_s)
         self.a_eq = _pad(a_eq @ self.basis)
         self.x_max = limits.v_margin(ts_s) * limits.v_max * ts_s / d_max
-        dh = limits.a_margin(ts_s) * limits.a_max * ts_s**2 / d_max
+        dh = QUANTISED_A_MARGIN * limits.a_max * ts_s**2 / d_max
         dx = np.full(m + 1, dh * spec.step)
         dx[0] = dx[-1] = dh  # from and to rest: one tap
         diff = np.eye(m + 1, m) - np.eye(m + 1, m, -1)

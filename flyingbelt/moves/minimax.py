@@ -27,8 +27,8 @@ shrinks with how well the linear model predicted the true worst value.
 ``Swift`` widens the problem for the follower's quantised tracking (``fb::Follower``: a
 smooth reference within the limits is followed even where its whole-step rounding is not):
 
-* the acceleration margin becomes ``QUANTISED_A_MARGIN`` (the LP's tolerance only): twice
-  what the whole-step margin leaves at 720°/s²;
+* the acceleration margin becomes ``QUANTISED_A_MARGIN`` (0.99): twice what the whole-step
+  margin leaves at 720°/s²;
 * the worst is taken over several moves of the class (fractions of D), not D alone, and
   the nominal frequency's |I| counts ``nominal_weight`` times;
 * the torsion's deflection during the move is bounded (|D·S_t h| ≤ ``twist_max_rad``, S_t the
@@ -56,8 +56,10 @@ from flyingbelt.shaping.turns import swing_omegas
 FACTORS = (0.95, 1.0, 1.05)
 STEPS_PER_TICK_MARGIN = 1  # the rounded step count is off the smooth one by < 1 step
 #: The fraction of a_max a smooth reference may use when the follower tracks its rounding as
-#: quantisation: all of it, less the LP's feasibility tolerance (the follower checks ≤ 1 + 1e-6).
-QUANTISED_A_MARGIN = 0.999
+#: quantisation: nearly all. The board's float32 FIR moves the smooth reference's second
+#: difference by ~5e-4 steps, far above the follower's 1e-6 tolerance, so a class at exactly
+#: a_max falls back on some start angles; at 0.99 it does not.
+QUANTISED_A_MARGIN = 0.99
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,7 @@ from flyingbelt.scenarios import Scenario, metrics, motion_for
 from flyingbelt.shaping import Shaper
 from flyingbelt.shaping.turns import has_swing
 
-ROW = "move_aware (ours)"
+ROW = "move_aware_swift (ours)"
 
 
 def add_move_aware_row(params: BeltParams, sc: Scenario, modes: ModalSet, results: dict,

@@ -157,7 +157,7 @@ def move_aware_gentle(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
 
 @functools.lru_cache(maxsize=8)
 def best(modes: ModalSet, ts_s: float = 0.01) -> MoveStrategy:
-    """The best strategy for a single move: ``move_aware_minimax``, the shortest found that is
-    robust to ±5 % in the true frequencies (cached per modes: its design takes seconds). The
-    firmware's default is chosen on the twin instead (``flyingbelt.device.strategies``)."""
-    return move_aware_minimax(modes, ts_s)
+    """The best strategy for a single move: ``move_aware_swift``, every move settled, 180° in
+    5.4 s, robust to ±5 % in the true frequencies. The firmware's default is chosen on the twin
+    instead (``flyingbelt.device.strategies``)."""
+    return move_aware_swift(modes, ts_s)

@@ -21,10 +21,10 @@ from flyingbelt.moves.evaluate import (
 from flyingbelt.moves.settle import MoveSettle, move_settle
 from flyingbelt.moves.strategy import (
     MoveStrategy,
-    best,
     move_aware,
     move_aware_direct,
     move_aware_gentle,
+    move_aware_minimax,
     move_aware_swift,
     single,
 )
@@ -39,8 +39,8 @@ from flyingbelt.units import DEG
 def strategies(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15, robust: bool = False,
                direct: bool = False, weights: tuple[float, ...] | None = None) -> dict:
     """The strategies compared: {name: "constant_velocity" | MoveStrategy}, with
-    ``move_aware_minimax`` (``strategy.best``) and ``move_aware_gentle`` (its deflection
-    weighted by ``weights``, the modes' participations) last; with ``robust`` also
+    ``move_aware_minimax``, ``move_aware_gentle`` (its deflection weighted by ``weights``, the
+    modes' participations) and ``move_aware_swift`` (``strategy.best``) last; with ``robust`` also
     ``move_aware_robust`` (its large class ZVDD on the torsion), with ``direct`` also
     ``move_aware_direct`` (its large class from ``moves.direct``)."""
     extra = {"move_aware_robust": move_aware(modes, ts_s, s_f, order=2)} if robust else {}
@@ -50,7 +50,7 @@ def strategies(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15, robust: b
             "h2": single(design(modes, ts_s, s_f), "h2"),
             "h2_turns": single(design_for_turns(modes, ts_s, s_f, math.pi, 0.02), "h2_turns"),
             "move_aware": move_aware(modes, ts_s, s_f), **extra,
-            "move_aware_minimax": best(modes, ts_s),
+            "move_aware_minimax": move_aware_minimax(modes, ts_s, s_f),
             "move_aware_gentle": move_aware_gentle(modes, ts_s, s_f, weights=weights),
             "move_aware_swift": move_aware_swift(modes, ts_s, s_f)}
 

@@ -16,7 +16,7 @@ from flyingbelt.twin.targets import TICK_S
 
 SCALE = 2  # frames are drawn at twice the camera's resolution
 COLORS = ((0, 0, 255), (255, 128, 0), (0, 200, 0), (0, 220, 255), (255, 0, 255), (255, 255, 255),
-          (0, 128, 255))  # BGR, one per strategy the twin knows
+          (0, 128, 255), (160, 160, 0))  # BGR, one per strategy the twin knows
 
 
 def _arrow(img, camera, belt, angle_rad: float, length: int, color, width: int) -> None:
