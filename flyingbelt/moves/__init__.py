@@ -5,14 +5,16 @@
 * ``classes``: one move class's turn-robust shaper (a turn node placed for its moves).
 * ``direct``: a class shaper from the swing's own conditions, within the stage's limits.
 * ``minimax``: a class shaper whose worst swing over ±5 % in the swing frequency is smallest,
-  within the stage's limits (``move_aware_minimax``'s large class).
+  within the stage's limits (``move_aware_minimax``'s large class); with ``Swift``, on nearly
+  all of the stage's acceleration and over the class's moves (``move_aware_swift``'s: every
+  move settles, 180° in 5.4 s).
 * ``deflection``: how far the belt lags its rotor during a move, as a matrix on the taps.
 * ``gentle``: a class shaper with the least deflection while turning, half the move done early
   (``move_aware_gentle``'s large class, the board's default: the least rms while tracking).
 * ``strategy``: ``MoveStrategy`` (shapers + edges), ``single``, ``move_aware``,
-  ``move_aware_direct``, ``move_aware_minimax``, ``move_aware_gentle`` and ``best`` (the best
-  for a single move).
-* ``paper_row``: ``move_aware_minimax``'s row in ``flyingbelt reproduce``'s table.
+  ``move_aware_direct``, ``move_aware_minimax``, ``move_aware_gentle``, ``move_aware_swift``
+  and ``best`` (the best for a single move: ``move_aware_swift``).
+* ``paper_row``: ``move_aware_swift``'s row in ``flyingbelt reproduce``'s table.
 * ``sweeps``: the settle curve, true-frequency and streamed-target figures.
 * ``settle``: when a move has settled.
 * ``evaluate``: moves on the nonlinear model through the stepper model.
