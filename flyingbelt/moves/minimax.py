@@ -24,17 +24,18 @@ iteration linearises the integrals at the current taps (``moves.swing``), bounds
 regular octagon's support lines, and solves the LP (HiGHS) within a trust region that grows or
 shrinks with how well the linear model predicted the true worst value.
 
-``Swift`` widens the problem for the follower's quantised tracking (``fb::Follower``: a
-smooth reference within the limits is followed even where its whole-step rounding is not):
+``Swift`` widens the problem (``move_aware_swift``'s class: every move of 60°..180° settles,
+180° in 5.4 s, robust to ±5 %; the 180°-only problem needs 6.3 s for the same):
 
-* the acceleration margin becomes ``QUANTISED_A_MARGIN`` (0.99): twice what the whole-step
-  margin leaves at 720°/s²;
+* the acceleration margin becomes ``QUANTISED_A_MARGIN`` (0.99: the follower counts
+  whole-step rounding as quantisation, ``fb::Follower``), twice what the whole-step margin
+  leaves at 720°/s². It helps the band's edges a little; on half of a_max the class still
+  meets its goals (``benchmarks/moves.py``);
 * the worst is taken over several moves of the class (fractions of D), not D alone, and
   the nominal frequency's |I| counts ``nominal_weight`` times;
 * the torsion's deflection during the move is bounded (|D·S_t h| ≤ ``twist_max_rad``, S_t the
   torsion modes' ``moves.deflection`` matrix): without it the 5.4 s class twists the belt by
-  17° on the way; 10° leaves less twist after the move (0.06° instead of 0.18° at 180°) and
-  less deflection while the belt tracks.
+  17° on the way (linear model); with 10° the twist left after 180° is 0.08°.
 """
 
 from __future__ import annotations

@@ -2,8 +2,8 @@
 
 ``best`` (``move_aware_swift``): the plain H2 shaper up to 60° and the swift class
 (``moves.minimax`` with ``Swift``) above: every move of 1°..180° settles within 0.5°, 180° in
-5.4 s, ≥ 100× below constant velocity and within 1° with the true frequencies ±5 % off. It
-needs the follower's quantised tracking (nearly all of the stage's acceleration).
+5.4 s, ≥ 100× below constant velocity and within 1° with the true frequencies ±5 % off, on
+nearly all of the stage's acceleration (the follower's quantised tracking).
 
 ``move_aware_minimax``: the same class problem for the 180° move alone, on the whole-step
 acceleration margin (half of a_max): 6.3 s for the same goals.
