@@ -80,7 +80,8 @@ Outcome Controller::cmd_hello(Fields& f, char* out, size_t cap) {
   store_.abort();
   ota_.cancel();  // and an image half received
   have_seq_ = false;
-  reply_ok(out, cap, "HELLO %d flyingbelt %s maxtaps=%lu line=%lu chunk=%lu tick_us=%lu classes=%lu",
+  reply_ok(out, cap, "HELLO %d flyingbelt %s maxtaps=%lu line=%lu chunk=%lu tick_us=%lu classes=%lu"
+           " follower=quantised",  // the follower's quantised rule (follower.h), since 0.3.0
            kProtocolVersion, kFirmwareVersion, (unsigned long)kMaxTaps, (unsigned long)kMaxLine,
            (unsigned long)kMaxChunkTaps, (unsigned long)kTickMicros,
            (unsigned long)kMaxClasses);

@@ -7,7 +7,7 @@
 namespace fb {
 
 constexpr int kProtocolVersion = 1;
-constexpr const char* kFirmwareVersion = "0.2.0";
+constexpr const char* kFirmwareVersion = "0.3.0";
 constexpr size_t kMaxTaps = 4096;      // FIR length limit [taps] (RAM: 16 KiB ring + 16 KiB taps)
 constexpr size_t kMaxLine = 200;       // longest accepted line, '\n' included [bytes]
 constexpr size_t kMaxChunkTaps = 16;   // taps per upload chunk

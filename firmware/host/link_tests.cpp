@@ -103,7 +103,8 @@ static void test_hello_session() {
   const Reply h = b.send("HELLO 1", false);
   char want[160];
   snprintf(want, sizeof want,
-           "OK HELLO 1 flyingbelt %s maxtaps=4096 line=200 chunk=16 tick_us=10000 classes=3",
+           "OK HELLO 1 flyingbelt %s maxtaps=4096 line=200 chunk=16 tick_us=10000 classes=3 "
+           "follower=quantised",
            fb::kFirmwareVersion);
   CHECK(is_ok(h, "HELLO") && h.raw == with_checksum(want));
   // staging voided

@@ -31,7 +31,6 @@ from pathlib import Path
 import numpy as np
 import serial
 
-from flyingbelt.device.compat import board_compatibility
 from flyingbelt.device.errors import (
     DeviceError,
     ForeignPortError,
@@ -60,9 +59,10 @@ from flyingbelt.device.strategy_upload import (
     strategy_upload_lines,
     uploadable_problems,
 )
-from flyingbelt.moves.strategy import MoveStrategy
+from flyingbelt.moves.strategy import MoveStrategy, single
 from flyingbelt.shaping.coeffs import crc32_of_taps
 from flyingbelt.shaping.shaper import Shaper
+from flyingbelt.units import DEG
 
 #: Lines skipped at most while waiting for one reply.
 MAX_SKIP = 10
@@ -87,6 +87,9 @@ class BeltClient:
         self.seq = 0
         self.ser = None
         self.board: BoardInfo | None = None
+        #: the stage's speed and acceleration [rad/s, rad/s²] last sent with LIMITS (None: the
+        #: firmware's defaults); uploads are checked against them
+        self.stage_limits: tuple[float, float] | None = None
         self.info: list[str] = []
         self.reconnects = 0
         self.skipped = 0  # lines that were not the reply to what was sent
@@ -273,7 +276,7 @@ class BeltClient:
         """Refuse, before anything is sent, a shaper the board cannot run."""
         if self.board is None:
             self.open()
-        problems = board_compatibility(shaper, self.board.tick, self.board.maxtaps)
+        problems = uploadable_problems(single(shaper), self.board, self.stage_limits)
         if problems:
             raise DeviceError("cannot upload this shaper: " + "; ".join(problems))
 
@@ -300,7 +303,7 @@ class BeltClient:
     def _upload_strategy(self, strategy: MoveStrategy) -> int:
         if self.board is None:
             self.open()
-        problems = uploadable_problems(strategy, self.board)
+        problems = uploadable_problems(strategy, self.board, self.stage_limits)
         if problems:
             raise DeviceError("cannot upload this strategy: " + "; ".join(problems))
         self._send_upload(strategy_upload_lines(strategy))
@@ -339,6 +342,7 @@ class BeltClient:
                    accel_deg_s2: float) -> None:
         self.request(encode("LIMITS", f"{min_deg:.4f}", f"{max_deg:.4f}", f"{speed_deg_s:.4f}",
                             f"{accel_deg_s2:.4f}"))
+        self.stage_limits = (speed_deg_s * DEG, accel_deg_s2 * DEG)
 
     def stop(self) -> None:
         self.request(encode("STOP"))

@@ -5,8 +5,10 @@
     UE                                      checked and committed whole (firmware/PROTOCOL.md)
 
 A board announces its router in HELLO (``classes=3``); one that does not runs one shaper only
-and is refused before anything is sent. After the commit STATUS must report the same classes,
-lengths, edges and CRCs, or the upload counts as not verified.
+and is refused before anything is sent; so is a strategy designed for the follower's quantised
+rule (``follower_needs``) on a board whose HELLO lacks ``follower=quantised``. After the commit
+STATUS must report the same classes, lengths, edges and CRCs, or the upload counts as not
+verified.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from flyingbelt.device.compat import board_compatibility
+from flyingbelt.device.follower_needs import FIRMWARE_A_MAX, FIRMWARE_V_MAX, quantised_classes
 from flyingbelt.device.hello import BoardInfo
 from flyingbelt.device.protocol import CHUNK_TAPS, encode, upload_lines
 from flyingbelt.device.strategy_files import edges_steps, strategy_problems
@@ -21,6 +24,7 @@ from flyingbelt.moves.strategy import MoveStrategy
 from flyingbelt.planning import STEPS_PER_REV
 from flyingbelt.shaping.coeffs import crc32_of_taps
 from flyingbelt.shaping.shaper import Shaper
+from flyingbelt.units import DEG
 
 
 def set_crc(coefficients: Shaper | MoveStrategy) -> int:
@@ -49,8 +53,10 @@ def strategy_upload_lines(strategy: MoveStrategy,
     return [head, *body]
 
 
-def uploadable_problems(strategy: MoveStrategy, board: BoardInfo) -> list[str]:
-    """What keeps ``strategy`` off this board ([] if it fits)."""
+def uploadable_problems(strategy: MoveStrategy, board: BoardInfo,
+                        limits: tuple[float, float] | None = None) -> list[str]:
+    """What keeps ``strategy`` off this board ([] if it fits); ``limits``: the stage's speed
+    and acceleration [rad/s, rad/s²] if known (else the firmware's defaults)."""
     k = len(strategy.shapers)
     problems = []
     if k > 1 and board.classes < k:
@@ -67,7 +73,24 @@ def uploadable_problems(strategy: MoveStrategy, board: BoardInfo) -> list[str]:
         problems += [where + p for p in board_compatibility(s, board.tick, board.maxtaps)]
     if k > 1:
         problems += strategy_problems(strategy, max(board.classes, 1))
+    if not board.quantised_follower:
+        problems += follower_problems(strategy, board, limits)
     return problems
+
+
+def follower_problems(strategy: MoveStrategy, board: BoardInfo,
+                      limits: tuple[float, float] | None = None) -> list[str]:
+    """A strategy designed for the quantised follower, on a board that has the rounded one."""
+    v_max, a_max = limits if limits is not None else (FIRMWARE_V_MAX, FIRMWARE_A_MAX)
+    k = len(strategy.shapers)
+    return [
+        f"{f'class {d.index + 1}' if k > 1 else 'the shaper'} asks for up to "
+        f"{d.accel / DEG:.0f}°/s² on a {d.move_rad / DEG:.0f}° move, but the board's follower "
+        f"(firmware {board.firmware}) tracks at most {d.rounded_max / DEG:.0f}°/s² of the "
+        f"{a_max / DEG:.0f}°/s² limit and would lag degrees behind: update the firmware to "
+        "0.3.0 or later (`flyingbelt fleet update-firmware` or re-flash the board), or choose "
+        "a strategy designed for it, e.g. `flyingbelt design --strategy move_aware_minimax`"
+        for d in quantised_classes(strategy, v_max, a_max)]
 
 
 def expected_status(strategy: MoveStrategy, steps_per_rev: int = STEPS_PER_REV
