@@ -83,6 +83,14 @@ def test_a_ramp_needs_the_quantised_rule_between_the_rounded_share_and_the_limit
         assert d.rounded_max == pytest.approx(ROUNDED_SHARE * A_MAX, rel=1e-12)
 
 
+def test_the_jumps_from_and_to_rest_count():
+    # n equal taps: no change inside, a jump of 1/n at each end: π/(n·Ts²) = 0.625·a_max at 4000
+    n = 4000
+    assert math.pi / (n * TS**2) / A_MAX == pytest.approx(0.625)
+    assert needs_quantised_follower(single(Shaper(np.full(n, 1 / n), TS)))
+    assert not needs_quantised_follower(single(Shaper(np.full(2 * n, 1 / (2 * n)), TS)))
+
+
 def test_a_class_is_judged_on_its_own_largest_move_with_the_boards_limits():
     # the same ramp as class 1 up to 60°: a third of the move asks a third of 0.9·a_max
     steep = ramp(0.9)
@@ -130,8 +138,9 @@ def test_an_old_board_refuses_the_swift_strategy_before_anything_is_sent(designe
     assert uploadable_problems(designed["move_aware_minimax"], belt.board) == []
 
 
-def test_the_check_uses_the_limits_the_client_sent():
+def test_the_check_uses_the_limits_the_client_sent(designed):
     # the ramp at 0.6 of 720°/s² is 0.3 of 1440°/s², within what the rounded follower tracks
+    # (and the swift class, 0.99 of 720°/s², is 0.495 of it)
     fake = OldRouterBoard()
     belt = BeltClient("fake", opener=fake.opener).open()
     shaper = ramp(0.6)
@@ -141,6 +150,8 @@ def test_the_check_uses_the_limits_the_client_sent():
     belt.set_limits(-1000.0, 1000.0, 180.0, 1440.0)
     assert belt.upload(shaper)  # sent and verified against the fake's STATUS below
     assert any(x.startswith(b"UB") for x in fake.lines)
+    with pytest.raises(DeviceError, match="the board refused 'US"):  # the fake has no US
+        belt.upload(designed["move_aware_swift"])
 
 
 @pytest.fixture(autouse=True)
