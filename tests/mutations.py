@@ -362,6 +362,18 @@ MUTATIONS: list[Mutation] = [
     m("deflection-step-not-ramp", "moves", "flyingbelt/moves/deflection.py",
       "U=np.minimum(t / ts_s, 1.0)", "U=np.ones_like(t)",
       ("test_moves_deflection.py",), "the stage jumps instead of moving over the tick"),
+    # -- the follower a strategy needs -------------------------------------------------------
+    m("follower-old-board-unchecked", "device", "flyingbelt/device/strategy_upload.py",
+      "    if not board.quantised_follower:", "    if False:",
+      ("test_device_follower_needs.py",),
+      "a board without the quantised follower takes a strategy designed for it"),
+    m("follower-needs-no-ends", "device", "flyingbelt/device/follower_needs.py",
+      "h = np.concatenate([[0.0], np.asarray(taps, dtype=float), [0.0]])",
+      "h = np.asarray(taps, dtype=float)",
+      ("test_device_follower_needs.py",), "the jumps from and to rest ask no acceleration"),
+    m("hello-no-follower", "firmware", CORE,
+      '"\n           " follower=quantised",', '"\n           "",',
+      ("test_device_follower_needs.py",), "HELLO does not say the follower is quantised"),
 ]
 
 
