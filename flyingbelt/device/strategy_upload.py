@@ -88,8 +88,9 @@ def follower_problems(strategy: MoveStrategy, board: BoardInfo,
         f"{d.accel / DEG:.0f}°/s² on a {d.move_rad / DEG:.0f}° move, but the board's follower "
         f"(firmware {board.firmware}) tracks at most {d.rounded_max / DEG:.0f}°/s² of the "
         f"{a_max / DEG:.0f}°/s² limit and would lag degrees behind: update the firmware to "
-        "0.3.0 or later (`flyingbelt fleet update-firmware` or re-flash the board), or choose "
-        "a strategy designed for it, e.g. `flyingbelt design --strategy move_aware_minimax`"
+        "0.3.0 or later (`flyingbelt fleet update-firmware IMAGE --version 0.3.0`, or re-flash "
+        "the board), or choose a strategy designed for this follower, e.g. "
+        "`flyingbelt design --strategy move_aware_minimax`"
         for d in quantised_classes(strategy, v_max, a_max)]
 
 
