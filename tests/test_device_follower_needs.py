@@ -187,3 +187,14 @@ def test_the_virtual_board_says_quantised_and_takes_the_swift_strategy(designed)
         assert belt.upload(swift)
         st = belt.status()
     assert st["class_taps"] == ",".join(str(s.n) for s in swift.shapers)
+
+
+def test_design_says_which_firmware_a_strategy_needs(tmp_path, capsys):
+    from flyingbelt.cli import main
+
+    omega = ["--omega", "2.58", "3.55", "--xi", "0.01"]
+    swift = ["design", "--strategy", "move_aware_swift", *omega, "-o", str(tmp_path / "s.xml")]
+    assert main(swift) == 0
+    assert "needs firmware 0.3.0 or later" in capsys.readouterr().err
+    assert main(["design", "--strategy", "h2", *omega, "-o", str(tmp_path / "h2.xml")]) == 0
+    assert "needs firmware" not in capsys.readouterr().err

@@ -80,6 +80,7 @@ def _weights(belt: str | None, modes) -> tuple[float, ...] | None:
 
 def _strategy(args) -> int:
     """``--strategy NAME``: the move-aware strategy (or one shaper) as a coefficient file."""
+    from flyingbelt.device.follower_needs import needs_quantised_follower
     from flyingbelt.device.strategies import build_strategy
     from flyingbelt.device.strategy_files import edges_steps, save_strategy, strategy_problems
     from flyingbelt.units import DEG
@@ -97,6 +98,9 @@ def _strategy(args) -> int:
     for p in strategy_problems(strategy):
         print(f"warning: {args.output or 'this strategy'} cannot be uploaded to the board: {p}",
               file=sys.stderr)
+    if needs_quantised_follower(strategy):
+        print(f"note: {args.output or 'this strategy'} needs firmware 0.3.0 or later (HELLO says "
+              "follower=quantised): an older board refuses it", file=sys.stderr)
     edges = [e / DEG for e in strategy.edges_rad]
     if args.json:
         print(json.dumps({"strategy": strategy.name, "ts_s": strategy.ts_s,
