@@ -1,10 +1,10 @@
 """Move-aware shaping measured on the nonlinear model through the stepper model (the firmware's
 follower at 180°/s, 720°/s²): settle time against move size for constant velocity, h2, h2_turns,
-move_aware, move_aware_robust, move_aware_direct, move_aware_minimax and move_aware_gentle (the
-board's default);
-the 180° residual vs constant velocity; belts whose true frequencies are ±5 % off the design;
-targets that arrive mid-move (and a visitor-tracking sequence); the minimax class's length scan,
-with and without the stage's limits, and at 5.4 s against the stage's acceleration; and the
+move_aware, move_aware_robust, move_aware_direct, move_aware_minimax, move_aware_gentle (the
+board's default) and move_aware_swift; the 180° residual vs constant velocity; belts whose true
+frequencies are ±5 % off the design; targets that arrive mid-move (and a visitor-tracking
+sequence); the minimax class's length scan, with and without the stage's limits; the swift
+class's scan (length, nominal weight, half the acceleration, the old follower rule); and the
 design wall time (median of 3, with the plain H2 design as the baseline, median of 5).
 
 Run: .venv/bin/python benchmarks/moves.py   (about 7 min here)
@@ -22,7 +22,7 @@ from flyingbelt import load_belt, quick
 from flyingbelt.model.linear import linearize
 from flyingbelt.moves import sweeps
 from flyingbelt.moves.deflection import participations
-from flyingbelt.moves.minimax import FACTORS, Limits, Swift, design_minimax, worst_swing
+from flyingbelt.moves.minimax import FACTORS, Limits, Swift, design_minimax
 from flyingbelt.moves.strategy import (
     MINIMAX_TAPS,
     SWIFT,
@@ -34,15 +34,12 @@ from flyingbelt.moves.strategy import (
 )
 from flyingbelt.scenarios import Scenario
 from flyingbelt.shaping import design
-from flyingbelt.shaping.turns import swing_omegas
 from flyingbelt.units import DEG
 
 MOVES = [1, 2, 5, 10, 15, 20, 25, 30, 35, 40, 45, 50, 55, 60, 65, 70, 80, 90, 100, 110, 120, 135,
          150, 165, 180]
 DEFAULT = "move_aware_minimax"
 ROUTED = ("move_aware", DEFAULT, "move_aware_gentle", "move_aware_swift")
-#: The stage's acceleration [deg/s²] for the 5.4 s scan (the firmware's default is 720).
-ACCELERATIONS = (720, 1440, 2880, 7200)
 SCAN_TAPS = [541, 581, 621, 633, 661]
 #: A visitor walking round (targets every 0.5 s, 10° apart: the small class), then someone
 #: appearing on the other side (a 180° increment: the large class).
@@ -130,7 +127,6 @@ def main() -> None:
           f"α − ε2 and {m.twist_pkpk_deg:.2f}° twist (settles {_s(m.settle_s)} s): its steeper "
           f"taps exceed what the follower tracks at 720°/s²")
     scan(belt, modes)
-    acceleration_scan(modes)
     swift_scan(belt, modes)
     print(f"move_aware's router: {ma.taps_per_tick} multiply-adds per tick at most "
           f"({np.sum([s.n for s in ma.shapers]) * 4 / 1024:.1f} KiB of float32 taps)")
@@ -142,8 +138,8 @@ def scan(belt, modes) -> None:
     lim = Limits(180 * DEG, 720 * DEG)
     free = Limits(30 * lim.v_max, 30 * lim.a_max)
     taps = SCAN_TAPS[1:4] if quick() else SCAN_TAPS
-    print(f"\nthe minimax class against its length (worst |I±| at 180°, ω_s × {FACTORS}; "
-          "α − ε2 pk-pk ≈ 22°·|I|); its 180° move on the nonlinear model, nominal and ±5 %:")
+    print(f"\nthe minimax class against its length (worst |I±| at 180°, ω_s × {FACTORS}); its "
+          "180° move on the nonlinear model, nominal and ±5 %:")
     print("taps | worst |I| within the limits | without them | settle [s] | α − ε2 pk-pk "
           "nominal / −5 % / +5 % [deg]")
     for n in tqdm(taps, desc="length scan", file=sys.stderr):
@@ -183,23 +179,6 @@ def swift_scan(belt, modes) -> None:
               f"{m.torsion_pkpk_deg:.2f}/{m.twist_pkpk_deg:.2f}, " + ", ".join(
                   f"{r.torsion_pkpk_deg:.2f}/{r.twist_pkpk_deg:.2f}" for _, r in rob)
               + f", {limited} ticks limited")
-
-
-def acceleration_scan(modes) -> None:
-    """What a 541-tap (5.4 s) minimax class leaves at 180° if the stage could accelerate more,
-    with the torsion ZVD (order 1) and ZVDD (order 2): its worst and nominal |I±|."""
-    print(f"\n541 taps (5.4 s) against the stage's acceleration (180°/s; the design uses the "
-          f"rounding's share of it, Limits.a_margin): worst |I±| over ω_s × {FACTORS} / at ω_s "
-          "(α − ε2 pk-pk ≈ 22°·|I|; ≤ 1° at ±5 % and 100× below constant velocity need about "
-          "0.045 / 0.022)")
-    for a in tqdm(ACCELERATIONS, desc="acceleration scan", file=sys.stderr):
-        lim = Limits(180 * DEG, a * DEG)
-        cells = []
-        for order in (1, 2):
-            shaper, worst = design_minimax(modes, 0.01, 541, math.pi, lim, torsion_order=order)
-            nominal = worst_swing(shaper.taps, 0.01, math.pi, swing_omegas(modes))
-            cells.append(f"torsion order {order}: {worst:.4f} / {nominal:.4f}")
-        print(f"  {a:5d}°/s² (uses {lim.a_margin(0.01) * a:.0f}): " + "; ".join(cells))
 
 
 if __name__ == "__main__":

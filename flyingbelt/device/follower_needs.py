@@ -72,11 +72,10 @@ def rounded_fraction(limits: Limits, ts_s: float) -> float:
 def class_demands(strategy: MoveStrategy, limits: Limits) -> list[ClassDemand]:
     """Every class's demand, class 0 first."""
     ts = strategy.ts_s
-    edges = [*strategy.edges_rad, math.pi]
+    moves = [min(e, math.pi) for e in (*strategy.edges_rad, math.pi)]
     rounded = rounded_fraction(limits, ts) * limits.a_max
-    return [ClassDemand(k, min(edges[k], math.pi), class_accel(s.taps, min(edges[k], math.pi), ts),
-                        rounded, limits.a_max)
-            for k, s in enumerate(strategy.shapers)]
+    return [ClassDemand(k, d, class_accel(s.taps, d, ts), rounded, limits.a_max)
+            for k, (s, d) in enumerate(zip(strategy.shapers, moves, strict=True))]
 
 
 def quantised_classes(strategy: MoveStrategy, v_max_rad_s: float = FIRMWARE_V_MAX,

@@ -4,8 +4,6 @@ strategies."""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from flyingbelt.model.linear import linearize
@@ -22,17 +20,10 @@ from flyingbelt.moves.settle import MoveSettle, move_settle
 from flyingbelt.moves.strategy import (
     MoveStrategy,
     move_aware,
-    move_aware_direct,
-    move_aware_gentle,
-    move_aware_minimax,
-    move_aware_swift,
-    single,
 )
 from flyingbelt.params import BeltParams
 from flyingbelt.planning import stepper
 from flyingbelt.scenarios import Scenario
-from flyingbelt.shaping import design
-from flyingbelt.shaping.turns import design_for_turns
 from flyingbelt.units import DEG
 
 
@@ -43,16 +34,17 @@ def strategies(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15, robust: b
     modes' participations) and ``move_aware_swift`` (``strategy.best``) last; with ``robust`` also
     ``move_aware_robust`` (its large class ZVDD on the torsion), with ``direct`` also
     ``move_aware_direct`` (its large class from ``moves.direct``)."""
-    extra = {"move_aware_robust": move_aware(modes, ts_s, s_f, order=2)} if robust else {}
-    if direct:
-        extra["move_aware_direct"] = move_aware_direct(modes, ts_s, s_f)
-    return {"constant_velocity": "constant_velocity",
-            "h2": single(design(modes, ts_s, s_f), "h2"),
-            "h2_turns": single(design_for_turns(modes, ts_s, s_f, math.pi, 0.02), "h2_turns"),
-            "move_aware": move_aware(modes, ts_s, s_f), **extra,
-            "move_aware_minimax": move_aware_minimax(modes, ts_s, s_f),
-            "move_aware_gentle": move_aware_gentle(modes, ts_s, s_f, weights=weights),
-            "move_aware_swift": move_aware_swift(modes, ts_s, s_f)}
+    from flyingbelt.device.strategies import build_strategy  # the registry a board is given
+
+    out: dict = {"constant_velocity": "constant_velocity"}
+    for n in ("h2", "h2_turns", "move_aware"):
+        out[n] = build_strategy(n, modes, ts_s, s_f, weights)
+    if robust:  # not a board setting: the turn-node class at ZVDD, for comparison
+        out["move_aware_robust"] = move_aware(modes, ts_s, s_f, order=2)
+    for n in ("move_aware_direct",) * direct + ("move_aware_minimax", "move_aware_gentle",
+                                                 "move_aware_swift"):
+        out[n] = build_strategy(n, modes, ts_s, s_f, weights)
+    return out
 
 
 def settle_curve(params: BeltParams, strats: dict, moves_deg, t_end_s: float = 20.0,
