@@ -120,7 +120,8 @@ def test_the_swift_and_gentle_classes_need_it_and_the_minimax_and_h2_do_not(desi
     assert not needs_quantised_follower(designed["h2"])
     assert not needs_quantised_follower(designed["move_aware_minimax"])
     assert [d.index for d in quantised_classes(designed["move_aware_swift"])] == [1]
-    assert [d.index for d in quantised_classes(default_strategy())] == [1]  # the gentle class
+    # H2 up to the edge the stage follows exactly, and the gentle class
+    assert [d.index for d in quantised_classes(default_strategy())] == [0, 1]
 
 
 def test_an_old_board_refuses_the_swift_strategy_before_anything_is_sent(designed):

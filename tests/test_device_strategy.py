@@ -96,7 +96,8 @@ def check_against_models(trace_path, angles, strategy, status):
 
 def test_the_default_strategy_on_the_board_is_the_model_and_the_router(tmp_path):
     strategy = default_strategy()
-    assert len(strategy.shapers) == 2 and edges_steps(strategy) == [1667]
+    (edge,) = edges_steps(strategy)  # H2 up to ~24.5°: what the stage follows through it
+    assert len(strategy.shapers) == 2 and 20 * DEG < edge / 10_000 * 360 * DEG < 30 * DEG
     assert strategy.name == DEFAULT_STRATEGY
     angles = moves(12_000, seed=3)
     trace = tmp_path / "trace.csv"
@@ -106,7 +107,7 @@ def test_the_default_strategy_on_the_board_is_the_model_and_the_router(tmp_path)
     assert {k: st[k] for k in expected_status(strategy)} == expected_status(strategy)
     rows = check_against_models(trace, angles, strategy, st)
     jumps = np.abs(np.diff(rows["target_steps"]))
-    assert np.sum(jumps > 1667) > 10 and np.sum((jumps > 0) & (jumps <= 1667)) > 10
+    assert np.sum(jumps > edge) > 10 and np.sum((jumps > 0) & (jumps <= edge)) > 10
     assert abs(rows["turns"][-1]) >= 2  # re-basing happened with both classes in use
 
 

@@ -8,10 +8,11 @@ import pytest
 
 from flyingbelt.cli import main
 from flyingbelt.moves.deflection import participations
-from flyingbelt.moves.evaluate import step_targets
+from flyingbelt.moves.evaluate import run_targets, step_targets
 from flyingbelt.moves.gentle import GentleSpec, design_gentle
 from flyingbelt.moves.minimax import Limits
-from flyingbelt.moves.strategy import move_aware_gentle, single
+from flyingbelt.moves.strategy import followable_move_rad, move_aware_gentle, single
+from flyingbelt.moves.sweeps import deflection_models
 from flyingbelt.params import PAPER_TOML
 from flyingbelt.planning import shaped_reference, stepper
 from flyingbelt.shaping.turns import design_for_turns, turn_residual
@@ -29,7 +30,7 @@ def strategy(paper_linear):
 
 def test_the_class_meets_its_linear_conditions_and_the_stage_follows_it(strategy, paper_linear):
     large = strategy.shaper_for(math.pi)
-    assert large.n == SPEC.n_taps and strategy.shaper_for(30 * DEG).kind != large.kind
+    assert large.n == SPEC.n_taps and strategy.shaper_for(20 * DEG).kind != large.kind
     assert np.all(large.taps >= 0) and large.taps.sum() == pytest.approx(1.0, abs=1e-12)
     torsion = paper_linear.modal_set()[1].omega
     assert large.sensitivity(torsion)[0] < 1e-5  # the torsion's zero
@@ -65,6 +66,50 @@ def test_it_turns_half_a_second_sooner_than_h2_turns_with_less_deflection(strate
     assert out["gentle"][0] < out["turns"][0] and out["gentle"][1] < 0.8 * out["turns"][1]
 
 
+def test_h2_takes_the_moves_the_stage_follows_through_it_exactly(strategy):
+    """The edge: the largest move whose staircase through H2 the follower tracks exactly."""
+    small, edge = strategy.shapers[0], strategy.edges_rad[0]
+    assert edge == pytest.approx(followable_move_rad(small, LIMITS.v_max, LIMITS.a_max))
+    assert 15 * DEG < edge < 35 * DEG
+    for move, fell_back in ((edge, False), (1.5 * edge, True)):  # whole steps hide 10 %
+        t, ref = shaped_reference(small, move, 6.0)
+        _, report = stepper(t, ref, LIMITS.v_max, LIMITS.a_max,
+                            rest_rad=np.where(t > 0, move, 0.0))
+        assert (report.limited_s > 0) == fell_back, f"{move / DEG:.1f}°"
+
+
+def test_a_move_that_starts_while_the_largest_turns_keeps_the_stages_limits(strategy):
+    """A 180° turn, then 60.5° more at any time during it: the follower never falls back to
+    its trapezoid (a quarter of the acceleration is kept for the second move). Turning back
+    instead, the shaped reference still keeps the acceleration (the follower may fall back
+    where the sum overshoots the new target at speed: it must be able to stop there)."""
+    t = np.arange(0.0, 16.0, 0.01)
+    for when in np.arange(0.25, 7.0, 0.25):
+        for second in (60.5 * DEG, -60.5 * DEG):
+            targets = step_targets(t, [(0.0, math.pi), (when, math.pi + second)])
+            ref = strategy.filter(targets, initial=0.0)
+            accel = np.max(np.abs(np.diff(ref, 2))) / 0.01**2
+            assert accel <= LIMITS.a_max, f"{second / DEG:+.1f}° at {when} s"
+            if second > 0:
+                _, report = stepper(t, ref, LIMITS.v_max, LIMITS.a_max, rest_rad=targets)
+                assert report.limited_s == 0.0, f"the second move at {when} s"
+
+
+def test_on_the_nonlinear_model_it_turns_gentler_than_h2_turns(strategy, paper, paper_linear):
+    """The design's model of the turn (the swing about its dragged rest point) against the
+    nonlinear belt through the stepper model (the linear map misses it by more than 1°), and
+    the peak against h2_turns's."""
+    modes = paper_linear.modal_set()
+    y = deflection_models(paper, strategy.shaper_for(math.pi), math.pi,
+                          participations(paper_linear, modes))
+    assert np.max(np.abs(y["turn"] - y["nonlinear"])) < 0.3 * DEG
+    assert np.max(np.abs(y["linear"] - y["nonlinear"])) > 1.0 * DEG  # the linear map misses it
+    turns = single(design_for_turns(modes, 0.01, 0.15, math.pi, 0.02))
+    res = run_targets(paper, turns, [(0.0, math.pi)], 12.0)
+    turns_peak = np.max(np.abs(res.torsion_error - res.torsion_error[0]))
+    assert np.max(np.abs(y["nonlinear"])) < 0.7 * turns_peak
+
+
 def test_impossible_specs_are_refused(paper_linear):
     modes = paper_linear.modal_set()
     with pytest.raises(ValueError, match="cannot meet the torsion's conditions, half the move"):
@@ -75,6 +120,9 @@ def test_impossible_specs_are_refused(paper_linear):
         GentleSpec(eps=0.0)
     with pytest.raises(ValueError, match="moves must be in"):
         GentleSpec(moves_rad=(math.radians(400),))
+    with pytest.raises(ValueError, match="accel_share must be in"):
+        GentleSpec(accel_share=1.5)
+    assert GentleSpec().share == pytest.approx(0.75)  # 60° alongside 180°
 
 
 def test_a_belt_file_goes_with_the_gentle_strategy_only(capsys):

@@ -76,7 +76,9 @@ static void test_host_not_reading() {
   int sent = 0;
   for (; sent < 40; ++sent) harness::put(status);  // nobody reads
   harness::put(with_checksum("T 0 -45") + "\n");   // -45° = -1250 steps
-  harness::run_for_us(6000000);                    // 6 s later, still nobody reads
+  uint32_t longest = 0;  // the class that -45° is routed to may be the longest one
+  for (uint32_t n : default_strategy_n) longest = n > longest ? n : longest;
+  harness::run_for_us(uint64_t(longest) * 10000u + 1000000u);  // still nobody reads
   CHECK(motor.currentPosition() == -1250);
   CHECK(host_board::serial_tx_pending() <= kTxRing + 128);
   const std::string got = harness::take_output();

@@ -5,8 +5,9 @@
     move_aware         H2 up to 60°, a class shaper with a turn node above
     move_aware_direct  H2 up to 60°, the direct 580-tap class above (the fastest 180°)
     move_aware_minimax H2 up to 60°, the minimax class above (robust to ±5 % in the swing)
-    move_aware_gentle  H2 up to 60°, the gentle class above (the least deflection while
-                       turning): the built-in default
+    move_aware_gentle  H2 up to the largest move the stage follows through it exactly (24.5°
+                       for the paper's modes), the gentle class above (the least deflection
+                       while turning): the built-in default
     move_aware_swift   H2 up to 60°, the swift class above (every move settles, 180° in
                        5.4 s: the best single move)
 

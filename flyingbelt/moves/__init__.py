@@ -10,7 +10,8 @@
   move settles, 180° in 5.4 s).
 * ``deflection``: how far the belt lags its rotor during a move, as a matrix on the taps.
 * ``gentle``: a class shaper with the least deflection while turning, half the move done early
-  (``move_aware_gentle``'s large class, the board's default: the least rms while tracking).
+  (``move_aware_gentle``'s large class, the board's default: the quietest while tracking),
+  designed on ``turn_deflection`` (α − ε2 during a turn, the swing about its dragged rest point).
 * ``strategy``: ``MoveStrategy`` (shapers + edges), ``single``, ``move_aware``,
   ``move_aware_direct``, ``move_aware_minimax``, ``move_aware_gentle``, ``move_aware_swift``
   and ``best`` (the best for a single move: ``move_aware_swift``).

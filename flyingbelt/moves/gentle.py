@@ -1,11 +1,14 @@
 """A class shaper for the artwork's real job: large turns while the belt tracks visitors.
 
 The other classes minimise ‖h‖² (H2) or the worst swing; what the twin measures while the belt
-follows people is mostly the deflection *during* a turn (``moves.deflection``: the buckle lags a
-turning rotor by ≈ α̈/ω²), and how late the buckle gets there. Here the taps minimise that
-deflection for the class's largest move D, its energy and its peak,
+follows people is mostly the deflection *during* a turn (the buckle lags a turning rotor by
+≈ α̈/ω²), and how late the buckle gets there. Here the taps minimise that deflection y(h) for
+the class's largest move D, its energy and its peak,
 
-    min ‖D·S h‖² + w_peak·N·max_k |D·(S h)_k|²
+    min ‖y(h)‖² + w_peak·N·max_k |y_k(h)|²,
+
+y from ``moves.turn_deflection`` (the swing about the rest point the turn drags along: the
+linear ``moves.deflection`` misses the nonlinear model's 180° turn by up to 1.7°, this by 0.15°),
 
 subject to
 
@@ -14,13 +17,18 @@ subject to
   |I±(D_j, ω_s f)| ≤ ε (``moves.swing``; ε_nominal at f = 1 if given);
 * half the move done by ``half_s`` (Σ_{k < half_s/Ts} h_k ≥ ½): the buckle's lag behind its
   visitor is about when the turn is half done;
-* the stage's limits on the taps: the speed with the whole-step margin (``minimax.Limits``),
-  the acceleration nearly all of it (``minimax.QUANTISED_A_MARGIN``: the follower counts the
-  rounding to whole steps as quantisation).
+* the stage's limits on the taps: the speed with the whole-step margin (``minimax.Limits``);
+  the acceleration ``accel_share``·``minimax.QUANTISED_A_MARGIN``·a_max (the margin: the
+  follower counts the rounding to whole steps as quantisation). The share is
+  1/(1 + D_min/D_max) = ¾ by default, so that a move of the class's smallest size D_min that
+  starts while the largest still turns fits the stage's limits with it: the follower does not
+  fall back to its trapezoid, whose full-acceleration jolt is the sharpest spike of α − ε2 in
+  the twin.
 
-The swing integrals are not convex: each iteration linearises them at the current taps, bounds
-each |I| by a regular octagon (|I| ≤ 1.08 ε) and solves the QP (Clarabel) within a trust region
-that grows when the true merit fell and shrinks when it did not. The taps are piecewise linear
+Neither the deflection nor the swing integrals are linear in h: each iteration linearises both
+at the current taps (the first at h = 0, where y is the linear map), bounds each |I| by a
+regular octagon (|I| ≤ 1.08 ε) and solves the QP (Clarabel) within a trust region that grows
+when the true merit fell and shrinks when it did not. The taps are piecewise linear
 between knots every ``step`` taps (``minimax.hat_basis``).
 """
 
@@ -35,9 +43,9 @@ from scipy import sparse
 
 from flyingbelt.modes import ModalSet
 from flyingbelt.moves.classes import raise_orders
-from flyingbelt.moves.deflection import deflection_matrix
 from flyingbelt.moves.minimax import FACTORS, QUANTISED_A_MARGIN, Limits, hat_basis
 from flyingbelt.moves.swing import DIRECTIONS, octagon_cuts, swing_integrals
+from flyingbelt.moves.turn_deflection import TurnDeflection
 from flyingbelt.shaping import Shaper
 from flyingbelt.shaping.conditions import equality_system
 from flyingbelt.shaping.turns import swing_omegas
@@ -60,6 +68,14 @@ class GentleSpec:
     peak_weight: float = 0.3
     step: int = 4
     iters: int = 60
+    accel_share: float | None = None  # of a_max (default: 1/(1 + D_min/D_max))
+
+    @property
+    def share(self) -> float:
+        """The share of the stage's acceleration the largest move may use."""
+        if self.accel_share is not None:
+            return self.accel_share
+        return 1.0 / (1.0 + min(self.moves_rad) / max(self.moves_rad))
 
     def eps_at(self, factor: float) -> float:
         """The bound on |I±| at swing frequency ω_s·factor."""
@@ -68,6 +84,8 @@ class GentleSpec:
     def __post_init__(self) -> None:
         if not (self.moves_rad and all(0 < d <= 2 * math.pi for d in self.moves_rad)):
             raise ValueError(f"moves must be in (0, 2π] rad, got {self.moves_rad}")
+        if self.accel_share is not None and not 0 < self.accel_share <= 1:
+            raise ValueError(f"accel_share must be in (0, 1], got {self.accel_share}")
         if not (self.half_s > 0 and self.eps > 0 and self.n_taps >= 2
                 and (self.eps_nominal is None or self.eps_nominal > 0)):
             raise ValueError(f"need half_s > 0, eps > 0, eps_nominal > 0 and ≥ 2 taps, got "
@@ -76,39 +94,52 @@ class GentleSpec:
 
 class _Problem:
     """The SCP's fixed parts for one spec, in the knots x (taps h = B x), the peak p and the
-    slack s of the swing cuts: the deflection G = D·S·B and the linear constraints."""
+    slack s of the swing cuts: the deflection model and the linear constraints."""
 
     def __init__(self, modes: ModalSet, ts_s: float, spec: GentleSpec, limits: Limits,
                  weights, swing: str) -> None:
-        n, d_max = spec.n_taps, max(spec.moves_rad)
+        n, self.d_max = spec.n_taps, max(spec.moves_rad)
         if spec.half_s >= n * ts_s:
             raise ValueError(f"half the move by {spec.half_s} s needs more than {n} taps")
         self.ts, self.spec = ts_s, spec
         self.basis = hat_basis(n, spec.step)
         self.m = m = self.basis.shape[1]
-        self.g = d_max * deflection_matrix(modes, ts_s, n, WINDOW_S, weights) @ self.basis
+        self.turn = TurnDeflection(modes, ts_s, n, WINDOW_S, weights, swing)
         w_s = min(swing_omegas(modes, swing))
         self.pairs = [(d, w_s * f, spec.eps_at(f)) for d in spec.moves_rad for f in spec.factors]
         torsion = ModalSet(tuple(md for md in raise_orders(modes, 1, swing)
                                  if not md.name.startswith(swing)))
         a_eq, self.b_eq = equality_system(torsion, n, ts_s)
         self.a_eq = _pad(a_eq @ self.basis)
-        self.x_max = limits.v_margin(ts_s) * limits.v_max * ts_s / d_max
-        dh = QUANTISED_A_MARGIN * limits.a_max * ts_s**2 / d_max
+        self.x_max = limits.v_margin(ts_s) * limits.v_max * ts_s / self.d_max
+        dh = QUANTISED_A_MARGIN * spec.share * limits.a_max * ts_s**2 / self.d_max
         dx = np.full(m + 1, dh * spec.step)
         dx[0] = dx[-1] = dh  # from and to rest: one tap
         diff = np.eye(m + 1, m) - np.eye(m + 1, m, -1)
         half = np.sum(self.basis[: round(spec.half_s / ts_s)], axis=0)
-        gp = self.g[::PEAK_STRIDE]
-        ones = np.ones((gp.shape[0], 1))
-        self.a_ub = np.vstack([_pad(diff), _pad(-diff), _pad(-half[None, :]),
-                               _pad(gp, -ones), _pad(-gp, -ones)])  # |Δx| ≤ dx, ½ ≤ Σ, |y| ≤ p
-        self.b_ub = np.concatenate([dx, dx, [-0.5], np.zeros(2 * gp.shape[0])])
-        self.quad = np.zeros((m + 2, m + 2))
-        self.quad[:m, :m] = 2 * self.g.T @ self.g
-        self.quad[m, m] = 2 * spec.peak_weight * self.g.shape[0]
-        self.lin = np.zeros(m + 2)
-        self.lin[m + 1] = PENALTY
+        self.a_ub = np.vstack([_pad(diff), _pad(-diff), _pad(-half[None, :])])  # |Δx|, ½ ≤ Σ
+        self.b_ub = np.concatenate([dx, dx, [-0.5]])
+
+    def deflection(self, x: np.ndarray) -> np.ndarray:
+        """α − ε2 [rad] of the largest move through the taps B x."""
+        return self.turn(self.basis @ x, self.d_max)
+
+    def objective(self, x: np.ndarray):
+        """The energy and peak linearised at x, y ≈ y(x) + J (x' − x): the QP's P and q, and
+        the rows |y_k| ≤ p on every ``PEAK_STRIDE``-th tick."""
+        m = self.m
+        y, jac = self.turn.jacobian(self.basis @ x, self.d_max)
+        jac = jac @ self.basis
+        offset = y - jac @ x
+        quad = np.zeros((m + 2, m + 2))
+        quad[:m, :m] = 2 * jac.T @ jac
+        quad[m, m] = 2 * self.spec.peak_weight * y.size
+        lin = np.zeros(m + 2)
+        lin[:m] = 2 * jac.T @ offset
+        lin[m + 1] = PENALTY
+        jp, op = jac[::PEAK_STRIDE], offset[::PEAK_STRIDE]
+        ones = np.ones((jp.shape[0], 1))
+        return quad, lin, np.vstack([_pad(jp, -ones), _pad(-jp, -ones)]), np.concatenate([-op, op])
 
     def worst(self, h: np.ndarray) -> float:
         """max |I±| / its bound over the class's moves and frequencies for taps h."""
@@ -116,7 +147,7 @@ class _Problem:
                    for v in swing_integrals(h, self.ts, d, w))
 
     def merit(self, x: np.ndarray) -> float:
-        y = self.g @ x
+        y = self.deflection(x)
         return float(y @ y + self.spec.peak_weight * y.size * np.max(np.abs(y)) ** 2
                      + PENALTY * max(0.0, self.worst(self.basis @ x) - 1.0))
 
@@ -128,9 +159,11 @@ class _Problem:
         return _pad(rows, s=-ones), bounds + offsets
 
     def solve(self, x: np.ndarray | None, radius: float) -> np.ndarray | None:
-        """One QP: without ``x`` the start (no swing cuts), else the step within ``radius``."""
+        """One QP: without ``x`` the start (linearised at h = 0, no swing cuts), else the step
+        within ``radius``."""
         m = self.m
-        a_ub, b_ub = [self.a_ub], [self.b_ub]
+        quad, lin, peak_rows, peak_rhs = self.objective(np.zeros(m) if x is None else x)
+        a_ub, b_ub = [self.a_ub, peak_rows], [self.b_ub, peak_rhs]
         if x is None:
             lb, ub = np.zeros(m), np.full(m, self.x_max)
         else:
@@ -141,8 +174,7 @@ class _Problem:
         eye = np.eye(m + 2)
         a_ub += [eye[:m], -eye[:m], -eye[m:]]  # lb ≤ x ≤ ub, p ≥ 0, s ≥ 0
         b_ub += [ub, -lb, np.zeros(2)]
-        return qp(self.quad, self.lin, self.a_eq, self.b_eq, np.vstack(a_ub),
-                  np.concatenate(b_ub), m)
+        return qp(quad, lin, self.a_eq, self.b_eq, np.vstack(a_ub), np.concatenate(b_ub), m)
 
 
 def _pad(rows: np.ndarray, p: np.ndarray | None = None, s: np.ndarray | None = None

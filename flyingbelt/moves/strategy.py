@@ -8,10 +8,10 @@ nearly all of the stage's acceleration (the follower's quantised tracking).
 ``move_aware_minimax``: the same class problem for the 180° move alone, on the whole-step
 acceleration margin (half of a_max): 6.3 s for the same goals.
 
-``move_aware_gentle``: the plain H2 shaper up to 60° and the gentle class above
-(``moves.gentle``): on the digital twin the lowest α − ε2 rms and twist while the belt tracks
-visitors, within 0.3 s of H2's lag behind them — the board's default
-(``flyingbelt.device.strategies``).
+``move_aware_gentle``: the plain H2 shaper up to the largest move the stage follows through it
+exactly (23° on the paper's belt) and the gentle class above (``moves.gentle``): on the digital
+twin the quietest while the belt tracks visitors, within 0.3 s of H2's lag behind them — the
+board's default (``flyingbelt.device.strategies``).
 
 ``move_aware``: the paper's H2 shaper for increments up to ``edge`` (60°: there its turn
 residual is ≤ 0.024 per metre of CoM offset, ~0.25° of α − ε2), and one turn-robust class
@@ -33,7 +33,7 @@ from flyingbelt.modes import ModalSet
 from flyingbelt.moves.classes import design_class
 from flyingbelt.moves.direct import design_direct
 from flyingbelt.moves.gentle import GentleSpec, design_gentle
-from flyingbelt.moves.minimax import Limits, Swift, design_minimax
+from flyingbelt.moves.minimax import QUANTISED_A_MARGIN, Limits, Swift, design_minimax
 from flyingbelt.moves.router import check_edges, route_filter, route_index
 from flyingbelt.shaping import Shaper, design
 from flyingbelt.units import DEG
@@ -144,17 +144,32 @@ def move_aware_swift(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
     return MoveStrategy((small, large), (edge_rad,), "move_aware_swift")
 
 
+def followable_move_rad(shaper: Shaper, v_max: float, a_max: float) -> float:
+    """The largest move [rad] whose staircase through ``shaper`` keeps the stage's limits
+    [rad/s, rad/s²] (the acceleration with ``minimax.QUANTISED_A_MARGIN``), from rest to rest:
+    beyond it the follower falls back to its trapezoid, a full-acceleration jolt."""
+    h = shaper.taps
+    dh = np.abs(np.diff(np.concatenate([[0.0], h, [0.0]])))
+    return float(min(v_max * shaper.ts_s / np.max(np.abs(h)),
+                     QUANTISED_A_MARGIN * a_max * shaper.ts_s**2 / np.max(dh)))
+
+
 @functools.lru_cache(maxsize=8)
 def move_aware_gentle(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
-                      edge_rad: float = DEFAULT_EDGE, weights: tuple[float, ...] | None = None,
+                      edge_rad: float | None = None, weights: tuple[float, ...] | None = None,
                       limits: tuple[float, float] = (180 * DEG, 720 * DEG),
                       spec: GentleSpec = GENTLE) -> MoveStrategy:
     """K = 2: the plain H2 shaper up to ``edge_rad``; above it the gentle class
     (``moves.gentle``: the belt's deflection during the turn made smallest, half the move done
     by 2.7 s, the swing of moves of 60°..180° within |I| ≤ 0.07 for swing frequencies ±5 %).
-    ``weights``: the modes' participations in α − ε2 (``moves.deflection.participations``;
-    default: alike). Cached: its design takes about 20 s."""
+    The edge is by default the largest move the stage follows through H2 exactly
+    (``followable_move_rad``: 23° on the paper's belt at 720°/s²), so that no move is left to
+    the follower's trapezoid. ``weights``: the modes' participations in α − ε2
+    (``moves.deflection.participations``; default: alike). Cached: its design takes about
+    25 s."""
     small = design(modes, ts_s, s_f)
+    if edge_rad is None:
+        edge_rad = followable_move_rad(small, *limits)
     large, _ = design_gentle(modes, ts_s, Limits(*limits), spec, weights)
     return MoveStrategy((small, large), (edge_rad,), "move_aware_gentle")
 

@@ -1,6 +1,6 @@
 """The figures of move-aware shaping: settle time against move size, robustness to the true
 frequencies, and streamed targets — for constant velocity, h2, h2_turns and the move-aware
-strategies."""
+strategies; and α − ε2 during a turn on the nonlinear model beside the designs' models of it."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ import numpy as np
 
 from flyingbelt.model.linear import linearize
 from flyingbelt.modes import ModalSet
+from flyingbelt.moves.deflection import deflection_matrix, participations
 from flyingbelt.moves.evaluate import (
     DEFAULT_SCENARIO,
     TS_S,
@@ -17,13 +18,12 @@ from flyingbelt.moves.evaluate import (
     step_targets,
 )
 from flyingbelt.moves.settle import MoveSettle, move_settle
-from flyingbelt.moves.strategy import (
-    MoveStrategy,
-    move_aware,
-)
+from flyingbelt.moves.strategy import MoveStrategy, move_aware, single
+from flyingbelt.moves.turn_deflection import TurnDeflection
 from flyingbelt.params import BeltParams
 from flyingbelt.planning import stepper
 from flyingbelt.scenarios import Scenario
+from flyingbelt.shaping import Shaper
 from flyingbelt.units import DEG
 
 
@@ -102,3 +102,22 @@ def limited_ticks(strategy, moves: list[tuple[float, float]], t_end_s: float = 2
     _, report = stepper(t, reference(strategy, t, targets, sc), *sc.stepper_limits,
                         mode=sc.stepper_mode, rest_rad=targets)
     return round(report.limited_s / TS_S)
+
+
+def deflection_models(params: BeltParams, shaper: Shaper, move_rad: float, weights=None,
+                      window_s: float = 12.0) -> dict[str, np.ndarray]:
+    """α − ε2 [rad] at the ticks 1..N of a move of ``move_rad`` through one class shaper: on
+    the nonlinear model through the stepper model (``"nonlinear"``) and as the designs model
+    it, the linear map (``"linear"``, ``moves.deflection``) and the turn model (``"turn"``,
+    ``moves.turn_deflection``), a tick earlier (the stage reaches each sample a tick late).
+    ``weights``: the participations (default: fitted to the belt's linear model)."""
+    lin = linearize(params)
+    modes = lin.modal_set()
+    weights = participations(lin, modes) if weights is None else weights
+    res = run_targets(params, single(shaper), [(0.0, move_rad)], window_s)
+    sim = (res.torsion_error - res.torsion_error[0])[1:]
+    n = sim.size
+    linear = move_rad * deflection_matrix(modes, shaper.ts_s, shaper.n, window_s, weights)
+    turn = TurnDeflection(modes, shaper.ts_s, shaper.n, window_s, weights)
+    return {"nonlinear": sim, "linear": (linear @ shaper.taps)[:n],
+            "turn": turn(shaper.taps, move_rad)[:n]}
