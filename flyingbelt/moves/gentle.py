@@ -8,7 +8,7 @@ the class's largest move D, its energy and its peak,
     min ‖y(h)‖² + w_peak·N·max_k |y_k(h)|²,
 
 y from ``moves.turn_deflection`` (the swing about the rest point the turn drags along: the
-linear ``moves.deflection`` misses the nonlinear model's 180° turn by up to 1.7°, this by 0.15°),
+linear ``moves.deflection`` misses the nonlinear model's 180° turn by up to 1.9°, this by 0.13°),
 
 subject to
 
@@ -20,10 +20,10 @@ subject to
 * the stage's limits on the taps: the speed with the whole-step margin (``minimax.Limits``);
   the acceleration ``accel_share``·``minimax.QUANTISED_A_MARGIN``·a_max (the margin: the
   follower counts the rounding to whole steps as quantisation). The share is
-  1/(1 + D_min/D_max) = ¾ by default, so that a move of the class's smallest size D_min that
-  starts while the largest still turns fits the stage's limits with it: the follower does not
-  fall back to its trapezoid, whose full-acceleration jolt is the sharpest spike of α − ε2 in
-  the twin.
+  1/(1 + D_min/D_max) = ¾ by default (D_min, D_max: the smallest and largest of ``moves_rad``),
+  so that a move of D_min that starts while the largest still turns fits the stage's limits
+  with it: the follower does not fall back to its trapezoid, whose full-acceleration jolt gave
+  the sharpest spikes of α − ε2 in the twin's scenes.
 
 Neither the deflection nor the swing integrals are linear in h: each iteration linearises both
 at the current taps (the first at h = 0, where y is the linear map), bounds each |I| by a

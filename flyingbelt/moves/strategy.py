@@ -9,9 +9,9 @@ nearly all of the stage's acceleration (the follower's quantised tracking).
 acceleration margin (half of a_max): 6.3 s for the same goals.
 
 ``move_aware_gentle``: the plain H2 shaper up to the largest move the stage follows through it
-exactly (23° on the paper's belt) and the gentle class above (``moves.gentle``): on the digital
-twin the quietest while the belt tracks visitors, within 0.3 s of H2's lag behind them — the
-board's default (``flyingbelt.device.strategies``).
+exactly (23° for the paper's belt model) and the gentle class above (``moves.gentle``): on the
+digital twin the quietest while the belt tracks visitors, within 0.3 s of H2's lag behind
+them — the board's default (``flyingbelt.device.strategies``).
 
 ``move_aware``: the paper's H2 shaper for increments up to ``edge`` (60°: there its turn
 residual is ≤ 0.024 per metre of CoM offset, ~0.25° of α − ε2), and one turn-robust class
@@ -146,8 +146,10 @@ def move_aware_swift(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
 
 def followable_move_rad(shaper: Shaper, v_max: float, a_max: float) -> float:
     """The largest move [rad] whose staircase through ``shaper`` keeps the stage's limits
-    [rad/s, rad/s²] (the acceleration with ``minimax.QUANTISED_A_MARGIN``), from rest to rest:
-    beyond it the follower falls back to its trapezoid, a full-acceleration jolt."""
+    [rad/s, rad/s²] (the acceleration with ``minimax.QUANTISED_A_MARGIN``), from rest to rest.
+    Beyond it the staircase asks for more than the stage can do, and once whole-step rounding
+    no longer hides that (about 1.2× on the paper's belt) the follower falls back to its
+    trapezoid, a full-acceleration jolt."""
     h = shaper.taps
     dh = np.abs(np.diff(np.concatenate([[0.0], h, [0.0]])))
     return float(min(v_max * shaper.ts_s / np.max(np.abs(h)),
@@ -163,10 +165,10 @@ def move_aware_gentle(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
     (``moves.gentle``: the belt's deflection during the turn made smallest, half the move done
     by 2.7 s, the swing of moves of 60°..180° within |I| ≤ 0.07 for swing frequencies ±5 %).
     The edge is by default the largest move the stage follows through H2 exactly
-    (``followable_move_rad``: 23° on the paper's belt at 720°/s²), so that no move is left to
-    the follower's trapezoid. ``weights``: the modes' participations in α − ε2
-    (``moves.deflection.participations``; default: alike). Cached: its design takes about
-    25 s."""
+    (``followable_move_rad``: 23° for the belt model's modes at 720°/s², 24.5° for the
+    paper's rounded ones): larger moves go to the gentle class, which deflects the belt less.
+    ``weights``: the modes' participations in α − ε2 (``moves.deflection.participations``;
+    default: alike). Cached: its design takes about 25 s."""
     small = design(modes, ts_s, s_f)
     if edge_rad is None:
         edge_rad = followable_move_rad(small, *limits)

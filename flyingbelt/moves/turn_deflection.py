@@ -12,7 +12,7 @@ only the part of w across the buckle's radius turns the buckle:
 For small α, p ≈ iα and the swing term is c_m·(Y_m * α): ``moves.deflection`` again, with the
 same participations c_m (the swing's fitted one is ρ/r_b, the CoM's offset over the buckle's
 radius). On the paper's belt a 180° move through the gentle class shows the difference: the
-linear map misses the nonlinear model by up to 1.7°, this one by 0.15°.
+linear map misses the nonlinear model by up to 1.9°, this one by 0.13°.
 
 On the taps h of a move D (a_k = Σ_{j<k} h_j, e_k = e^{iDa_k}; the stage moves linearly
 between ticks), Y * p at tick k is Σ_m Q_km e_m with Q_km = S_k,m−1 − S_km (S: the response to
