@@ -8,11 +8,12 @@ import pytest
 
 from flyingbelt.cli import main
 from flyingbelt.moves.deflection import participations
-from flyingbelt.moves.evaluate import run_targets, step_targets
+from flyingbelt.moves.evaluate import run_targets, settle_move, step_targets
 from flyingbelt.moves.gentle import GentleSpec, design_gentle
 from flyingbelt.moves.minimax import Limits
 from flyingbelt.moves.strategy import followable_move_rad, move_aware_gentle, single
 from flyingbelt.moves.sweeps import deflection_models
+from flyingbelt.moves.turn_deflection import swing_residual_pkpk
 from flyingbelt.params import PAPER_TOML
 from flyingbelt.planning import shaped_reference, stepper
 from flyingbelt.shaping.turns import design_for_turns, turn_residual
@@ -50,6 +51,17 @@ def test_every_large_move_leaves_a_bounded_swing(strategy, paper_linear):
     assert worst == pytest.approx(large.meta["worst"], rel=0.5)
 
 
+def test_what_reaches_the_buckle_is_bounded_and_every_large_move_settles(strategy, paper,
+                                                                         paper_linear):
+    large, modes = strategy.shaper_for(math.pi), paper_linear.modal_set()
+    c_swing = participations(paper_linear, modes)[0]
+    across = max(swing_residual_pkpk(large.taps, 0.01, d, modes[0].omega * f, c_swing)
+                 for d in SPEC.moves_rad for f in SPEC.factors)
+    assert across <= SPEC.residual_rad / math.cos(math.pi / 8) * (1 + 1e-6)
+    for move in (90 * DEG, math.pi):  # the nonlinear model, through the stepper model
+        assert math.isfinite(settle_move(paper, strategy, move).settle_s), f"{move / DEG}°"
+
+
 def test_it_turns_half_a_second_sooner_than_h2_turns_with_less_deflection(strategy,
                                                                           paper_linear):
     modes = paper_linear.modal_set()
@@ -63,7 +75,7 @@ def test_it_turns_half_a_second_sooner_than_h2_turns_with_less_deflection(strate
         half = t[np.searchsorted(ref, math.pi / 2)]
         out[name] = (np.sqrt(np.mean(y**2)), np.max(np.abs(y)), half)
     assert out["gentle"][2] <= out["turns"][2] - 0.4
-    assert out["gentle"][0] < out["turns"][0] and out["gentle"][1] < 0.8 * out["turns"][1]
+    assert out["gentle"][0] < out["turns"][0] and out["gentle"][1] < 0.9 * out["turns"][1]
 
 
 def test_h2_takes_the_moves_the_stage_follows_through_it_exactly(strategy):
@@ -107,7 +119,7 @@ def test_on_the_nonlinear_model_it_turns_gentler_than_h2_turns(strategy, paper, 
     turns = single(design_for_turns(modes, 0.01, 0.15, math.pi, 0.02))
     res = run_targets(paper, turns, [(0.0, math.pi)], 12.0)
     turns_peak = np.max(np.abs(res.torsion_error - res.torsion_error[0]))
-    assert np.max(np.abs(y["nonlinear"])) < 0.7 * turns_peak
+    assert np.max(np.abs(y["nonlinear"])) < 0.85 * turns_peak
 
 
 def test_impossible_specs_are_refused(paper_linear):

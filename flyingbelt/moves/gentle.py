@@ -8,13 +8,16 @@ the class's largest move D, its energy and its peak,
     min ‖y(h)‖² + w_peak·N·max_k |y_k(h)|²,
 
 y from ``moves.turn_deflection`` (the swing about the rest point the turn drags along: the
-linear ``moves.deflection`` misses the nonlinear model's 180° turn by up to 1.9°, this by 0.13°),
+linear ``moves.deflection`` misses the nonlinear model's 180° turn by up to 1.7°, this by 0.13°),
 
 subject to
 
 * the torsion's zero-vibration conditions (ZVD order) and Σh = 1;
 * the swing of every move D_j of the class, for swing frequencies ω_s·f (f = 0.95, 1, 1.05):
-  |I±(D_j, ω_s f)| ≤ ε (``moves.swing``; ε_nominal at f = 1 if given);
+  |I±(D_j, ω_s f)| ≤ ε (``moves.swing``; ε_nominal at f = 1 if given), and what of it reaches
+  the buckle's angle, c_s·|I₊ − e^{2iD}·Ī₋| ≤ ``residual_rad`` (0.8° pk-pk of α − ε2 by default,
+  ``turn_deflection.swing_residual_pkpk``: every move of the class then settles within 0.5°;
+  the swing is undamped, so what a move leaves lasts through the quiet spells between turns);
 * half the move done by ``half_s`` (Σ_{k < half_s/Ts} h_k ≥ ½): the buckle's lag behind its
   visitor is about when the turn is half done;
 * the stage's limits on the taps: the speed with the whole-step margin (``minimax.Limits``);
@@ -44,7 +47,7 @@ from scipy import sparse
 from flyingbelt.modes import ModalSet
 from flyingbelt.moves.classes import raise_orders
 from flyingbelt.moves.minimax import FACTORS, QUANTISED_A_MARGIN, Limits, hat_basis
-from flyingbelt.moves.swing import DIRECTIONS, octagon_cuts, swing_integrals
+from flyingbelt.moves.swing import DIRECTIONS, across, across_cuts, octagon_cuts, swing_integrals
 from flyingbelt.moves.turn_deflection import TurnDeflection
 from flyingbelt.shaping import Shaper
 from flyingbelt.shaping.conditions import equality_system
@@ -69,6 +72,7 @@ class GentleSpec:
     step: int = 4
     iters: int = 60
     accel_share: float | None = None  # of a_max (default: 1/(1 + D_min/D_max))
+    residual_rad: float | None = math.radians(0.8)  # α − ε2 pk-pk a move's swing leaves
 
     @property
     def share(self) -> float:
@@ -84,6 +88,8 @@ class GentleSpec:
     def __post_init__(self) -> None:
         if not (self.moves_rad and all(0 < d <= 2 * math.pi for d in self.moves_rad)):
             raise ValueError(f"moves must be in (0, 2π] rad, got {self.moves_rad}")
+        if self.residual_rad is not None and not self.residual_rad > 0:
+            raise ValueError(f"residual_rad must be > 0 or None, got {self.residual_rad}")
         if self.accel_share is not None and not 0 < self.accel_share <= 1:
             raise ValueError(f"accel_share must be in (0, 1], got {self.accel_share}")
         if not (self.half_s > 0 and self.eps > 0 and self.n_taps >= 2
@@ -107,6 +113,9 @@ class _Problem:
         self.turn = TurnDeflection(modes, ts_s, n, WINDOW_S, weights, swing)
         w_s = min(swing_omegas(modes, swing))
         self.pairs = [(d, w_s * f, spec.eps_at(f)) for d in spec.moves_rad for f in spec.factors]
+        c = np.full(len(modes), 1.0 / len(modes)) if weights is None else np.asarray(weights)
+        self.c_swing = float(sum(ci for ci, md in zip(c, modes, strict=True)
+                                 if md.name.startswith(swing)))
         torsion = ModalSet(tuple(md for md in raise_orders(modes, 1, swing)
                                  if not md.name.startswith(swing)))
         a_eq, self.b_eq = equality_system(torsion, n, ts_s)
@@ -142,9 +151,14 @@ class _Problem:
         return quad, lin, np.vstack([_pad(jp, -ones), _pad(-jp, -ones)]), np.concatenate([-op, op])
 
     def worst(self, h: np.ndarray) -> float:
-        """max |I±| / its bound over the class's moves and frequencies for taps h."""
-        return max(abs(v) / e for d, w, e in self.pairs
-                   for v in swing_integrals(h, self.ts, d, w))
+        """The largest swing figure over its bound, over the class's moves and frequencies for
+        taps h: |I±| / ε and the residual across the buckle's radius / ``residual_rad``."""
+        out = max(abs(v) / e for d, w, e in self.pairs
+                  for v in swing_integrals(h, self.ts, d, w))
+        if self.spec.residual_rad is not None:
+            out = max(out, max(self.c_swing * abs(across(h, self.ts, d, w)[0])
+                               for d, w, _ in self.pairs) / self.spec.residual_rad)
+        return out
 
     def merit(self, x: np.ndarray) -> float:
         y = self.deflection(x)
@@ -152,9 +166,16 @@ class _Problem:
                      + PENALTY * max(0.0, self.worst(self.basis @ x) - 1.0))
 
     def cuts(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Re(ū·(I + ∇I·(x' − x))) ≤ ε + s for every move, frequency, ± and octagon side u."""
-        rows, offsets = octagon_cuts(x, self.basis, self.ts, [(d, w) for d, w, _ in self.pairs])
+        """Re(ū·(I + ∇I·(x' − x))) ≤ ε + s for every move, frequency, ± and octagon side u;
+        the same for c_s·A (``swing.across``) within ``residual_rad``."""
+        pairs = [(d, w) for d, w, _ in self.pairs]
+        rows, offsets = octagon_cuts(x, self.basis, self.ts, pairs)
         bounds = np.repeat([e for _, _, e in self.pairs], 2 * len(DIRECTIONS))
+        if self.spec.residual_rad is not None:
+            a_rows, a_offsets = across_cuts(x, self.basis, self.ts, pairs)
+            rows = np.vstack([rows, self.c_swing * a_rows])
+            offsets = np.concatenate([offsets, self.c_swing * a_offsets])
+            bounds = np.concatenate([bounds, np.full(a_rows.shape[0], self.spec.residual_rad)])
         ones = np.ones((rows.shape[0], 1))
         return _pad(rows, s=-ones), bounds + offsets
 

@@ -8,7 +8,8 @@ For taps h (cumulative a_m = Σ_{j<m} h_j, a_0 = 0) and a move D, the staircase 
 Summing by parts, Σ_k c_k (e_{k+1} − e_k) = Σ_m e_m (c_{m−1} − c_m) with c_{−1} = c_n = 0, and
 ∂e_m/∂h_j = iD e_m [j < m], so ∂I/∂h_j = iD Σ_{m>j} e_m (c_{m−1} − c_m): one reversed
 cumulative sum per integral. These rows are what the move-class designs linearise:
-``octagon_cuts`` bounds each linearised |I| by a regular octagon's support lines.
+``octagon_cuts`` bounds each linearised |I| by a regular octagon's support lines, and
+``across_cuts`` the combination A = I₊ − e^{2iD}·Ī₋ that reaches the buckle's angle.
 """
 
 from __future__ import annotations
@@ -50,6 +51,24 @@ def swing_residual(taps: np.ndarray, ts_s: float, move_rad: float, omega_rad_s: 
     return (abs(i_plus) + abs(i_minus)) / 2
 
 
+def across(taps: np.ndarray, ts_s: float, move_rad: float, omega_rad_s: float
+           ) -> tuple[complex, np.ndarray]:
+    """A = I₊ − e^{2iD}·Ī₋ and ∂A/∂h: twice the swing left across the buckle's radius after a
+    move of D (per unit of the CoM's offset; ``moves.turn_deflection.swing_residual_pkpk``)."""
+    i_plus, i_minus = swing_integrals(taps, ts_s, move_rad, omega_rad_s)
+    g_plus, g_minus = swing_gradients(taps, ts_s, move_rad, omega_rad_s)
+    turn = np.exp(2j * move_rad)
+    return i_plus - turn * np.conj(i_minus), g_plus - turn * np.conj(g_minus)
+
+
+def _octagon(x: np.ndarray, basis: np.ndarray, value: complex, gradient: np.ndarray):
+    """One linearised complex value's eight support-line rows and offsets (see below)."""
+    gb = gradient @ basis
+    rows = [np.real(gb * np.conj(u)) for u in DIRECTIONS]
+    return rows, [r @ x - np.real(value * np.conj(u)) for r, u in zip(rows, DIRECTIONS,
+                                                                       strict=True)]
+
+
 def octagon_cuts(x: np.ndarray, basis: np.ndarray, ts_s: float, pairs
                  ) -> tuple[np.ndarray, np.ndarray]:
     """The swing integrals linearised at knots x (taps h = basis·x) for every (move [rad],
@@ -60,9 +79,19 @@ def octagon_cuts(x: np.ndarray, basis: np.ndarray, ts_s: float, pairs
     for move_rad, omega in pairs:
         values = swing_integrals(h, ts_s, move_rad, omega)
         for v, g in zip(values, swing_gradients(h, ts_s, move_rad, omega), strict=True):
-            gb = g @ basis
-            for u in DIRECTIONS:
-                r = np.real(gb * np.conj(u))
-                rows.append(r)
-                offsets.append(r @ x - np.real(v * np.conj(u)))
+            r, c = _octagon(x, basis, v, g)
+            rows += r
+            offsets += c
+    return np.array(rows), np.array(offsets)
+
+
+def across_cuts(x: np.ndarray, basis: np.ndarray, ts_s: float, pairs
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """As ``octagon_cuts``, for A = I₊ − e^{2iD}·Ī₋ (``across``) of every (move, ω)."""
+    h = basis @ x
+    rows, offsets = [], []
+    for move_rad, omega in pairs:
+        r, c = _octagon(x, basis, *across(h, ts_s, move_rad, omega))
+        rows += r
+        offsets += c
     return np.array(rows), np.array(offsets)

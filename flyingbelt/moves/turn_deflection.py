@@ -12,7 +12,7 @@ only the part of w across the buckle's radius turns the buckle:
 For small α, p ≈ iα and the swing term is c_m·(Y_m * α): ``moves.deflection`` again, with the
 same participations c_m (the swing's fitted one is ρ/r_b, the CoM's offset over the buckle's
 radius). On the paper's belt a 180° move through the gentle class shows the difference: the
-linear map misses the nonlinear model by up to 1.9°, this one by 0.13°.
+linear map misses the nonlinear model by up to 1.7°, this one by 0.13°.
 
 On the taps h of a move D (a_k = Σ_{j<k} h_j, e_k = e^{iDa_k}; the stage moves linearly
 between ticks), Y * p at tick k is Σ_m Q_km e_m with Q_km = S_k,m−1 − S_km (S: the response to
@@ -28,7 +28,7 @@ from scipy.linalg import toeplitz
 
 from flyingbelt.modes import ModalSet
 from flyingbelt.moves.deflection import ramp_response
-from flyingbelt.moves.swing import swing_integrals
+from flyingbelt.moves.swing import across
 
 
 class TurnDeflection:
@@ -90,5 +90,4 @@ def swing_residual_pkpk(taps: np.ndarray, ts_s: float, move_rad: float, omega_ra
     Im(e^{−iD}w), they add to one sinusoid of amplitude |I₊ − e^{2iD}Ī₋|/2. So the swing's
     amplitude R = (|I₊| + |I₋|)/2 bounds what reaches α − ε2, and the phase between I₊ and I₋
     decides how much does."""
-    i_plus, i_minus = swing_integrals(taps, ts_s, move_rad, omega_rad_s)
-    return float(c_swing * abs(i_plus - np.exp(2j * move_rad) * np.conj(i_minus)))
+    return float(c_swing * abs(across(taps, ts_s, move_rad, omega_rad_s)[0]))
