@@ -76,14 +76,14 @@ def test_the_swing_left_after_a_move_has_a_closed_form(paper_linear, h2, weights
     c·|I₊ − e^{2iD}·Ī₋|: the phase between I₊ and I₋ decides what reaches α − ε2."""
     modes = paper_linear.modal_set()
     turn = TurnDeflection(modes, TS, h2.n, 16.0, weights)
+    torsion_only = TurnDeflection(modes[1:], TS, h2.n, 16.0, weights[1:])
     rng = np.random.default_rng(5)
     other = rng.uniform(0.0, 1.0, h2.n) * h2.taps  # a shaper that cancels nothing in particular
     other /= other.sum()
     for taps in (h2.taps, other):
         for move in (30 * DEG, 100 * DEG, 170 * DEG):
             tail = turn(taps, move)[round(8.0 / TS):]
-            torsion = np.ptp(TurnDeflection(modes[1:], TS, h2.n, 16.0, weights[1:])(taps, move)[
-                round(8.0 / TS):])
+            torsion = np.ptp(torsion_only(taps, move)[round(8.0 / TS):])
             closed = swing_residual_pkpk(taps, TS, move, modes[0].omega, weights[0])
             assert np.ptp(tail) == pytest.approx(closed, abs=torsion + 1e-4 * closed)
 

@@ -59,15 +59,22 @@ def participations(lin, modes: ModalSet, ts_s: float = 0.01, window_s: float = 1
     return tuple(float(v) for v in out)
 
 
-def deflection_matrix(modes: ModalSet, ts_s: float, n_taps: int, window_s: float,
-                      weights=None) -> np.ndarray:
-    """S (window × n_taps): α − ε2 at every tick of the window for a unit move through taps h
-    is S h. ``weights``: the participations c_m (default: every mode alike, 1/K each)."""
-    n = round(window_s / ts_s)
-    if n < n_taps:
-        raise ValueError(f"the window ({window_s} s) is shorter than the shaper ({n_taps} taps)")
+def mode_weights(modes: ModalSet, weights=None) -> np.ndarray:
+    """The participations c_m as an array, one per mode (default: every mode alike, 1/K each);
+    ``ValueError`` unless there is one finite weight per mode."""
     c = np.full(len(modes), 1.0 / len(modes)) if weights is None else np.asarray(weights, float)
     if c.shape != (len(modes),) or not np.all(np.isfinite(c)):
         raise ValueError(f"need one finite weight per mode ({len(modes)}), got {weights!r}")
+    return c
+
+
+def deflection_matrix(modes: ModalSet, ts_s: float, n_taps: int, window_s: float,
+                      weights=None) -> np.ndarray:
+    """S (window × n_taps): α − ε2 at every tick of the window for a unit move through taps h
+    is S h. ``weights``: the participations c_m (``mode_weights``)."""
+    n = round(window_s / ts_s)
+    if n < n_taps:
+        raise ValueError(f"the window ({window_s} s) is shorter than the shaper ({n_taps} taps)")
+    c = mode_weights(modes, weights)
     s = sum(ci * ramp_response(m, ts_s, n) for ci, m in zip(c, modes, strict=True))
     return toeplitz(s, np.zeros(n_taps))

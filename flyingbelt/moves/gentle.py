@@ -47,7 +47,13 @@ from scipy import sparse
 from flyingbelt.modes import ModalSet
 from flyingbelt.moves.classes import raise_orders
 from flyingbelt.moves.minimax import FACTORS, QUANTISED_A_MARGIN, Limits, hat_basis
-from flyingbelt.moves.swing import DIRECTIONS, across, across_cuts, octagon_cuts, swing_integrals
+from flyingbelt.moves.swing import (
+    DIRECTIONS,
+    across_cuts,
+    across_value,
+    octagon_cuts,
+    swing_integrals,
+)
 from flyingbelt.moves.turn_deflection import TurnDeflection
 from flyingbelt.shaping import Shaper
 from flyingbelt.shaping.conditions import equality_system
@@ -113,9 +119,6 @@ class _Problem:
         self.turn = TurnDeflection(modes, ts_s, n, WINDOW_S, weights, swing)
         w_s = min(swing_omegas(modes, swing))
         self.pairs = [(d, w_s * f, spec.eps_at(f)) for d in spec.moves_rad for f in spec.factors]
-        c = np.full(len(modes), 1.0 / len(modes)) if weights is None else np.asarray(weights)
-        self.c_swing = float(sum(ci for ci, md in zip(c, modes, strict=True)
-                                 if md.name.startswith(swing)))
         torsion = ModalSet(tuple(md for md in raise_orders(modes, 1, swing)
                                  if not md.name.startswith(swing)))
         a_eq, self.b_eq = equality_system(torsion, n, ts_s)
@@ -153,11 +156,12 @@ class _Problem:
     def worst(self, h: np.ndarray) -> float:
         """The largest swing figure over its bound, over the class's moves and frequencies for
         taps h: |I±| / ε and the residual across the buckle's radius / ``residual_rad``."""
-        out = max(abs(v) / e for d, w, e in self.pairs
-                  for v in swing_integrals(h, self.ts, d, w))
-        if self.spec.residual_rad is not None:
-            out = max(out, max(self.c_swing * abs(across(h, self.ts, d, w)[0])
-                               for d, w, _ in self.pairs) / self.spec.residual_rad)
+        out, bound = 0.0, self.spec.residual_rad
+        for d, w, e in self.pairs:
+            i_plus, i_minus = swing_integrals(h, self.ts, d, w)
+            out = max(out, abs(i_plus) / e, abs(i_minus) / e)
+            if bound is not None:
+                out = max(out, self.turn.c_swing * abs(across_value(i_plus, i_minus, d)) / bound)
         return out
 
     def merit(self, x: np.ndarray) -> float:
@@ -167,14 +171,14 @@ class _Problem:
 
     def cuts(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Re(ū·(I + ∇I·(x' − x))) ≤ ε + s for every move, frequency, ± and octagon side u;
-        the same for c_s·A (``swing.across``) within ``residual_rad``."""
+        the same for c_s·A (``swing.across_value``) within ``residual_rad``."""
         pairs = [(d, w) for d, w, _ in self.pairs]
         rows, offsets = octagon_cuts(x, self.basis, self.ts, pairs)
         bounds = np.repeat([e for _, _, e in self.pairs], 2 * len(DIRECTIONS))
         if self.spec.residual_rad is not None:
             a_rows, a_offsets = across_cuts(x, self.basis, self.ts, pairs)
-            rows = np.vstack([rows, self.c_swing * a_rows])
-            offsets = np.concatenate([offsets, self.c_swing * a_offsets])
+            rows = np.vstack([rows, self.turn.c_swing * a_rows])
+            offsets = np.concatenate([offsets, self.turn.c_swing * a_offsets])
             bounds = np.concatenate([bounds, np.full(a_rows.shape[0], self.spec.residual_rad)])
         ones = np.ones((rows.shape[0], 1))
         return _pad(rows, s=-ones), bounds + offsets

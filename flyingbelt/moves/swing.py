@@ -51,14 +51,12 @@ def swing_residual(taps: np.ndarray, ts_s: float, move_rad: float, omega_rad_s: 
     return (abs(i_plus) + abs(i_minus)) / 2
 
 
-def across(taps: np.ndarray, ts_s: float, move_rad: float, omega_rad_s: float
-           ) -> tuple[complex, np.ndarray]:
-    """A = I₊ − e^{2iD}·Ī₋ and ∂A/∂h: twice the swing left across the buckle's radius after a
-    move of D (per unit of the CoM's offset; ``moves.turn_deflection.swing_residual_pkpk``)."""
-    i_plus, i_minus = swing_integrals(taps, ts_s, move_rad, omega_rad_s)
-    g_plus, g_minus = swing_gradients(taps, ts_s, move_rad, omega_rad_s)
+def across_value(i_plus, i_minus, move_rad: float):
+    """A = I₊ − e^{2iD}·Ī₋ from the integrals (or their gradients): twice the swing left across
+    the buckle's radius after a move of D (per unit of the CoM's offset;
+    ``moves.turn_deflection.swing_residual_pkpk``)."""
     turn = np.exp(2j * move_rad)
-    return i_plus - turn * np.conj(i_minus), g_plus - turn * np.conj(g_minus)
+    return i_plus - turn * np.conj(i_minus)
 
 
 def _octagon(x: np.ndarray, basis: np.ndarray, value: complex, gradient: np.ndarray):
@@ -87,11 +85,13 @@ def octagon_cuts(x: np.ndarray, basis: np.ndarray, ts_s: float, pairs
 
 def across_cuts(x: np.ndarray, basis: np.ndarray, ts_s: float, pairs
                 ) -> tuple[np.ndarray, np.ndarray]:
-    """As ``octagon_cuts``, for A = I₊ − e^{2iD}·Ī₋ (``across``) of every (move, ω)."""
+    """As ``octagon_cuts``, for A = I₊ − e^{2iD}·Ī₋ (``across_value``) of every (move, ω)."""
     h = basis @ x
     rows, offsets = [], []
     for move_rad, omega in pairs:
-        r, c = _octagon(x, basis, *across(h, ts_s, move_rad, omega))
+        value = across_value(*swing_integrals(h, ts_s, move_rad, omega), move_rad)
+        gradient = across_value(*swing_gradients(h, ts_s, move_rad, omega), move_rad)
+        r, c = _octagon(x, basis, value, gradient)
         rows += r
         offsets += c
     return np.array(rows), np.array(offsets)

@@ -27,8 +27,8 @@ import numpy as np
 from scipy.linalg import toeplitz
 
 from flyingbelt.modes import ModalSet
-from flyingbelt.moves.deflection import ramp_response
-from flyingbelt.moves.swing import across
+from flyingbelt.moves.deflection import mode_weights, ramp_response
+from flyingbelt.moves.swing import across_value, swing_integrals
 
 
 class TurnDeflection:
@@ -42,11 +42,10 @@ class TurnDeflection:
         if n < n_taps or n_taps < 1:
             raise ValueError(f"the window ({window_s} s) is shorter than the shaper "
                              f"({n_taps} taps)")
-        c = np.full(len(modes), 1.0 / len(modes)) if weights is None else np.asarray(weights,
-                                                                                    float)
-        if c.shape != (len(modes),) or not np.all(np.isfinite(c)):
-            raise ValueError(f"need one finite weight per mode ({len(modes)}), got {weights!r}")
+        c = mode_weights(modes, weights)
         self.n_taps, self.n = n_taps, n
+        self.c_swing = float(sum(ci for ci, md in zip(c, modes, strict=True)
+                                 if md.name.startswith(swing)))  # the swing modes' share
         self.torsion = np.zeros((n, n_taps))
         self.swing = np.zeros((n, n_taps + 1))
         for ci, mode in zip(c, modes, strict=True):
@@ -90,4 +89,5 @@ def swing_residual_pkpk(taps: np.ndarray, ts_s: float, move_rad: float, omega_ra
     Im(e^{−iD}w), they add to one sinusoid of amplitude |I₊ − e^{2iD}Ī₋|/2. So the swing's
     amplitude R = (|I₊| + |I₋|)/2 bounds what reaches α − ε2, and the phase between I₊ and I₋
     decides how much does."""
-    return float(c_swing * abs(across(taps, ts_s, move_rad, omega_rad_s)[0]))
+    i_plus, i_minus = swing_integrals(taps, ts_s, move_rad, omega_rad_s)
+    return float(c_swing * abs(across_value(i_plus, i_minus, move_rad)))
