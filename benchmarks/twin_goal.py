@@ -3,13 +3,17 @@ tracks visitors (α − ε2 and twist, rms and peak), within 0.3 s of h2's lag? 
 class's half-way time is 2.7 s: the same class designed to be half-way by 2.6–3.0 s, with lag
 traded against vibration (``--sweep``); and the variants the README weighs (``--variants``):
 every strategy on belts whose frequencies are ±5 % off (designed for the nominal one), the
-gentle class with a tighter nominal swing bound, and without the belt's participations.
+gentle class with a tighter nominal swing bound, with a looser residual bound off the nominal
+swing frequency, with the swing's whole size bounded (what a later turn can show, not only what
+the move's own end shows), at the swift class's 541 taps (5.4 s), and without the belt's
+participations.
 
 Run: .venv/bin/python benchmarks/twin_goal.py [--seeds 0 1 ...] [--sweep] [--variants]
-(about 3 min; the sweep and the variants add about 3 min each)
+(about 3 min for six scenes; the sweep adds about 3 min, the variants about 8)
 """
 
 import argparse
+import math
 import sys
 import warnings
 
@@ -23,7 +27,7 @@ from flyingbelt.moves.strategy import move_aware_gentle
 from flyingbelt.twin.metrics import measure
 from flyingbelt.twin.run import TwinConfig, belts_of, drive, perceive
 from flyingbelt.twin.strategies import NEW, build
-from flyingbelt.twin.targets import belt_targets
+from flyingbelt.twin.targets import TICK_S, belt_targets
 
 OTHERS = ("h2", "h2_turns", "move_aware", "move_aware_swift")
 FIGURES = ("torsion_rms_deg", "torsion_peak_deg", "twist_rms_deg", "twist_peak_deg")
@@ -57,6 +61,11 @@ def variants(params, modes, weights, strategies, data) -> None:
         for n, s in strategies.items():
             print(f"  true frequencies ×{f:g}, {n:>18} | {row(metrics(belt, s, n, *data))}")
     others = {"eps_nominal 0.05": dict(weights=weights, spec=GentleSpec(eps_nominal=0.05)),
+              "residual 1.2° off ω_s": dict(weights=weights,
+                                            spec=GentleSpec(residual_off_rad=math.radians(1.2))),
+              "swing's size ≤ 0.8° in any orientation": dict(
+                  weights=weights, spec=GentleSpec(residual_any_orientation=True)),
+              "541 taps (5.4 s)": dict(weights=weights, spec=GentleSpec(n_taps=541)),
               "every mode alike": dict(weights=None)}
     for label, kw in tqdm(others.items(), desc="variants", file=sys.stderr):
         s = move_aware_gentle(modes, **kw)
@@ -69,8 +78,9 @@ def verdict(rows: dict, name: str = NEW) -> str:
     rivals = [o for o in rows if o != name]
     best = [f for f in FIGURES if all(getattr(new, f) <= getattr(rows[o], f) for o in rivals)]
     lag = new.lag_s - h2.lag_s
+    within = round(lag / TICK_S) <= round(LAG_BUDGET_S / TICK_S)  # lags are whole ticks
     return (f"{name} best on {len(best)} of 4 ({', '.join(best) or 'none'}); lag {lag:+.2f} s "
-            f"against h2 ({'within' if lag <= LAG_BUDGET_S else 'over'} {LAG_BUDGET_S} s)")
+            f"against h2 ({'within' if within else 'over'} {LAG_BUDGET_S} s)")
 
 
 def main() -> None:

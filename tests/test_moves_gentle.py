@@ -9,13 +9,24 @@ import pytest
 from flyingbelt.cli import main
 from flyingbelt.moves.deflection import participations
 from flyingbelt.moves.evaluate import run_targets, settle_move, step_targets
-from flyingbelt.moves.gentle import GentleSpec, design_gentle
+from flyingbelt.moves.gentle import WINDOW_S, GentleSpec, design_gentle
 from flyingbelt.moves.minimax import Limits
-from flyingbelt.moves.strategy import followable_move_rad, move_aware_gentle, single
+from flyingbelt.moves.strategy import (
+    MoveStrategy,
+    followable_move_rad,
+    move_aware_gentle,
+    single,
+)
 from flyingbelt.moves.sweeps import deflection_models
-from flyingbelt.moves.turn_deflection import swing_residual_pkpk
+from flyingbelt.moves.swing import swing_integrals
+from flyingbelt.moves.turn_deflection import (
+    TurnDeflection,
+    swing_residual_pkpk,
+    swing_size_pkpk,
+)
 from flyingbelt.params import PAPER_TOML
 from flyingbelt.planning import shaped_reference, stepper
+from flyingbelt.shaping import Shaper
 from flyingbelt.shaping.turns import design_for_turns, turn_residual
 from flyingbelt.units import DEG
 
@@ -122,6 +133,65 @@ def test_on_the_nonlinear_model_it_turns_gentler_than_h2_turns(strategy, paper, 
     assert np.max(np.abs(y["nonlinear"])) < 0.85 * turns_peak
 
 
+def test_a_later_turn_shows_the_swing_the_class_leaves_along_the_radius(strategy, paper,
+                                                                        paper_linear):
+    """After 120° through the class the nonlinear belt shows what the closed form says reaches
+    the buckle (0.3° pk-pk); a slow turn on to the angle where the swing lies across the
+    radius then shows all of it, c_s·(|I₊| + |I₋|) (1.2°): the swing kept its direction in
+    the room. The slow turn (a 15 s Hann window) adds almost none of its own."""
+    modes, large = paper_linear.modal_set(), strategy.shaper_for(math.pi)
+    w_s, c_swing, move = modes[0].omega, participations(paper_linear, modes)[0], 120 * DEG
+    i_plus, i_minus = swing_integrals(large.taps, 0.01, move, w_s)
+    across = np.angle(-i_plus / np.conj(i_minus)) / 2  # e^{2iα'} = −I₊/Ī₋ (mod π)
+    beta = (across - move + math.pi / 2) % math.pi - math.pi / 2
+    slow = np.hanning(1502)[1:-1]
+    slow = Shaper(slow / slow.sum(), 0.01, None, "slow")
+    seen = swing_residual_pkpk(large.taps, 0.01, move, w_s, c_swing)
+    size = swing_size_pkpk(large.taps, 0.01, move, w_s, c_swing)
+    assert size > 3 * seen
+    assert swing_size_pkpk(slow.taps, 0.01, abs(beta), w_s, c_swing) < 0.05 * size
+    both = MoveStrategy((slow, large), (100 * DEG,), "class then slow")
+    res = run_targets(paper, both, [(0.0, move), (14.0, move + beta)], 36.0)
+    y = res.torsion_error - res.torsion_error[0]
+    assert np.ptp(y[800:1400]) == pytest.approx(seen, abs=0.05 * DEG)  # 8–14 s: from rest
+    assert np.ptp(y[3000:3600]) == pytest.approx(size, rel=0.1)  # 30–36 s: after the turn
+
+
+def test_bounding_the_swings_size_bounds_it_in_any_orientation(paper_linear):
+    """``residual_any_orientation``: the swing's size c_s·(|I₊| + |I₋|) within the bound for
+    each of the class's moves; the default bound (what a move from rest shows) leaves more."""
+    modes = paper_linear.modal_set()
+    weights = participations(paper_linear, modes)
+    base = dict(moves_rad=(90 * DEG, 180 * DEG), factors=(1.0,), iters=25)
+    w_s, c_swing = modes[0].omega, weights[0]
+    sizes = {}
+    for name, any_orientation in (("from rest", False), ("any", True)):
+        spec = GentleSpec(residual_any_orientation=any_orientation, **base)
+        h, _ = design_gentle(modes, 0.01, LIMITS, spec, weights)
+        sizes[name] = max(swing_size_pkpk(h.taps, 0.01, d, w_s, c_swing) for d in spec.moves_rad)
+    assert sizes["any"] <= SPEC.residual_rad / math.cos(math.pi / 8) * (1 + 1e-6)
+    assert sizes["from rest"] > 1.2 * sizes["any"]
+
+
+def test_a_looser_bound_off_the_nominal_belt_turns_it_gentler(strategy, paper_linear):
+    """The swing's residual bounded by 1.2° at ±5 % instead of 0.8°: the nominal belt's 180°
+    turn deflects less (the turn model's peak), and each frequency keeps its own bound."""
+    modes = paper_linear.modal_set()
+    weights = participations(paper_linear, modes)
+    spec = GentleSpec(residual_off_rad=math.radians(1.2))
+    loose, _ = design_gentle(modes, 0.01, LIMITS, spec, weights)
+    turn = TurnDeflection(modes, 0.01, SPEC.n_taps, WINDOW_S, weights)
+    peak = {name: np.max(np.abs(turn(h.taps, math.pi)))
+            for name, h in (("default", strategy.shaper_for(math.pi)), ("loose", loose))}
+    assert peak["loose"] < 0.95 * peak["default"]
+    c_swing, bounds = weights[0], {f: spec.residual_at(f) for f in spec.factors}
+    assert bounds[1.0] == SPEC.residual_rad < bounds[1.05] == bounds[0.95]
+    for f, bound in bounds.items():
+        across = max(swing_residual_pkpk(loose.taps, 0.01, d, modes[0].omega * f, c_swing)
+                     for d in spec.moves_rad)
+        assert across <= bound / math.cos(math.pi / 8) * (1 + 1e-6), f
+
+
 def test_impossible_specs_are_refused(paper_linear):
     modes = paper_linear.modal_set()
     with pytest.raises(ValueError, match="cannot meet the torsion's conditions, half the move"):
@@ -134,6 +204,8 @@ def test_impossible_specs_are_refused(paper_linear):
         GentleSpec(moves_rad=(math.radians(400),))
     with pytest.raises(ValueError, match="accel_share must be in"):
         GentleSpec(accel_share=1.5)
+    with pytest.raises(ValueError, match="residual_off_rad must be > 0"):
+        GentleSpec(residual_off_rad=0.0)
     assert GentleSpec().share == pytest.approx(0.75)  # 60° alongside 180°
 
 

@@ -8,6 +8,7 @@ import pytest
 from flyingbelt.moves.classes import design_class, worst_residual
 from flyingbelt.moves.minimax import hat_basis
 from flyingbelt.moves.swing import (
+    amplitude_cuts,
     octagon_cuts,
     swing_gradients,
     swing_integrals,
@@ -32,12 +33,20 @@ def test_gradients_match_finite_differences(move):
         assert (um - dm) / 2e-6 == pytest.approx(gm[j], rel=1e-6)
 
 
-def test_octagon_cuts_bound_each_integral_and_follow_it_to_first_order():
-    rng = np.random.default_rng(5)
+PAIRS = [(2.0, 2.5), (math.pi, 2.6)]  # (move [rad], swing frequency [rad/s])
+
+
+def random_knots(seed: int):
+    """A generator, a hat basis over 61 taps and random knots x whose taps sum to 1."""
+    rng = np.random.default_rng(seed)
     basis = hat_basis(61, 4)
     x = rng.random(basis.shape[1])
-    x /= (basis @ x).sum()
-    pairs = [(2.0, 2.5), (math.pi, 2.6)]
+    return rng, basis, x / (basis @ x).sum()
+
+
+def test_octagon_cuts_bound_each_integral_and_follow_it_to_first_order():
+    rng, basis, x = random_knots(5)
+    pairs = PAIRS
     rows, offsets = octagon_cuts(x, basis, 0.01, pairs)
     assert rows.shape == (2 * 2 * 8, basis.shape[1])  # pairs × (I₊, I₋) × 8 sides
     values = [v for d, w in pairs for v in swing_integrals(basis @ x, 0.01, d, w)]
@@ -48,6 +57,27 @@ def test_octagon_cuts_bound_each_integral_and_follow_it_to_first_order():
     moved = [v for d, w in pairs for v in swing_integrals(basis @ (x + step), 0.01, d, w)]
     exact = np.array([np.real(v * np.conj(u)) for v in moved
                       for u in np.exp(1j * np.pi * np.arange(8) / 4)])
+    np.testing.assert_allclose(rows @ (x + step) - offsets, exact, atol=1e-10)
+
+
+def test_amplitude_cuts_bound_the_swings_size_and_follow_it_to_first_order():
+    """|I₊| + |I₋| (what a later turn can show of the swing) by the 64 sums of the two
+    integrals' octagon sides: within cos(π/8) of it at x, and linear in x to first order."""
+    rng, basis, x = random_knots(6)
+    pairs = PAIRS
+    rows, offsets = amplitude_cuts(x, basis, 0.01, pairs)
+    assert rows.shape == (2 * 8 * 8, basis.shape[1])  # pairs × (u, v) sides
+    support = (rows @ x - offsets).reshape(len(pairs), 64)  # Re(ū·I₊) + Re(v̄·I₋) at x
+    for (d, w), s in zip(pairs, support, strict=True):
+        size = sum(abs(v) for v in swing_integrals(basis @ x, 0.01, d, w))
+        assert size * math.cos(math.pi / 8) <= s.max() + 1e-12 <= size + 1e-12
+    step = 1e-6 * rng.standard_normal(x.size)
+    sides = np.exp(1j * np.pi * np.arange(8) / 4)
+    exact = []
+    for d, w in pairs:
+        i_plus, i_minus = swing_integrals(basis @ (x + step), 0.01, d, w)
+        exact += [np.real(i_plus * np.conj(u)) + np.real(i_minus * np.conj(v))
+                  for u in sides for v in sides]
     np.testing.assert_allclose(rows @ (x + step) - offsets, exact, atol=1e-10)
 
 

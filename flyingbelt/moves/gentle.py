@@ -15,9 +15,17 @@ subject to
 * the torsion's zero-vibration conditions (ZVD order) and Σh = 1;
 * the swing of every move D_j of the class, for swing frequencies ω_s·f (f = 0.95, 1, 1.05):
   |I±(D_j, ω_s f)| ≤ ε (``moves.swing``; ε_nominal at f = 1 if given), and what of it reaches
-  the buckle's angle, c_s·|I₊ − e^{2iD}·Ī₋| ≤ ``residual_rad`` (0.8° pk-pk of α − ε2 by default,
-  ``turn_deflection.swing_residual_pkpk``: every move of the class then settles within 0.5°;
-  the swing is undamped, so what a move leaves lasts through the quiet spells between turns);
+  the buckle's angle, c_s·|I₊ − e^{2iD}·Ī₋| ≤ ``residual_rad`` at f = 1 (0.8° pk-pk of α − ε2
+  by default, ``turn_deflection.swing_residual_pkpk``: every move of the class then settles
+  within 0.5°; the swing is undamped, so what a move leaves lasts through the quiet spells
+  between turns), the same at f ≠ 1 unless ``residual_off_rad`` is given (1.2° there makes
+  the nominal belt's 180° turn 0.3° gentler at its peak, but the twin's goal was met in no
+  more of the scenes that did not choose it: README, "Digital twin"). That bounds what one
+  move from rest shows; the swing keeps its direction in the room while the rotor turns, so a
+  later turn can show all of it, c_s·(|I₊| + |I₋|) (``turn_deflection.swing_size_pkpk``),
+  which ``residual_any_orientation`` bounds instead (64 cuts per move and frequency, the design
+  about 5× slower): the 180° turn is then far rougher, and the twin's scenes with it (README,
+  "Digital twin");
 * half the move done by ``half_s`` (Σ_{k < half_s/Ts} h_k ≥ ½): the buckle's lag behind its
   visitor is about when the turn is half done;
 * the stage's limits on the taps: the speed with the whole-step margin (``minimax.Limits``);
@@ -51,6 +59,7 @@ from flyingbelt.moves.swing import (
     DIRECTIONS,
     across_cuts,
     across_value,
+    amplitude_cuts,
     octagon_cuts,
     swing_integrals,
 )
@@ -79,6 +88,8 @@ class GentleSpec:
     iters: int = 60
     accel_share: float | None = None  # of a_max (default: 1/(1 + D_min/D_max))
     residual_rad: float | None = math.radians(0.8)  # α − ε2 pk-pk a move's swing leaves
+    residual_off_rad: float | None = None  # the same off ω_s (default: residual_rad)
+    residual_any_orientation: bool = False  # bound the swing's size, not what one move shows
 
     @property
     def share(self) -> float:
@@ -87,6 +98,13 @@ class GentleSpec:
             return self.accel_share
         return 1.0 / (1.0 + min(self.moves_rad) / max(self.moves_rad))
 
+    def residual_at(self, factor: float) -> float | None:
+        """The bound on what the swing leaves at swing frequency ω_s·factor [rad pk-pk]:
+        ``residual_rad``, or ``residual_off_rad`` off the nominal frequency if it is given."""
+        if self.residual_rad is None or factor == 1.0 or self.residual_off_rad is None:
+            return self.residual_rad
+        return self.residual_off_rad
+
     def eps_at(self, factor: float) -> float:
         """The bound on |I±| at swing frequency ω_s·factor."""
         return self.eps if factor != 1.0 or self.eps_nominal is None else self.eps_nominal
@@ -94,8 +112,10 @@ class GentleSpec:
     def __post_init__(self) -> None:
         if not (self.moves_rad and all(0 < d <= 2 * math.pi for d in self.moves_rad)):
             raise ValueError(f"moves must be in (0, 2π] rad, got {self.moves_rad}")
-        if self.residual_rad is not None and not self.residual_rad > 0:
-            raise ValueError(f"residual_rad must be > 0 or None, got {self.residual_rad}")
+        for name in ("residual_rad", "residual_off_rad"):
+            value = getattr(self, name)
+            if value is not None and not value > 0:
+                raise ValueError(f"{name} must be > 0 or None, got {value}")
         if self.accel_share is not None and not 0 < self.accel_share <= 1:
             raise ValueError(f"accel_share must be in (0, 1], got {self.accel_share}")
         if not (self.half_s > 0 and self.eps > 0 and self.n_taps >= 2
@@ -118,7 +138,9 @@ class _Problem:
         self.m = m = self.basis.shape[1]
         self.turn = TurnDeflection(modes, ts_s, n, WINDOW_S, weights, swing)
         w_s = min(swing_omegas(modes, swing))
-        self.pairs = [(d, w_s * f, spec.eps_at(f)) for d in spec.moves_rad for f in spec.factors]
+        # (move, swing frequency, bound on |I±|, bound on what reaches the buckle)
+        self.pairs = [(d, w_s * f, spec.eps_at(f), spec.residual_at(f))
+                      for d in spec.moves_rad for f in spec.factors]
         torsion = ModalSet(tuple(md for md in raise_orders(modes, 1, swing)
                                  if not md.name.startswith(swing)))
         a_eq, self.b_eq = equality_system(torsion, n, ts_s)
@@ -155,14 +177,22 @@ class _Problem:
 
     def worst(self, h: np.ndarray) -> float:
         """The largest swing figure over its bound, over the class's moves and frequencies for
-        taps h: |I±| / ε and the residual across the buckle's radius / ``residual_rad``."""
-        out, bound = 0.0, self.spec.residual_rad
-        for d, w, e in self.pairs:
+        taps h: |I±| / ε and what of the swing can reach the buckle / its bound."""
+        out = 0.0
+        for d, w, e, bound in self.pairs:
             i_plus, i_minus = swing_integrals(h, self.ts, d, w)
             out = max(out, abs(i_plus) / e, abs(i_minus) / e)
             if bound is not None:
-                out = max(out, self.turn.c_swing * abs(across_value(i_plus, i_minus, d)) / bound)
+                out = max(out, self.turn.c_swing * self.residual(i_plus, i_minus, d) / bound)
         return out
+
+    def residual(self, i_plus: complex, i_minus: complex, move_rad: float) -> float:
+        """What the bound is on, per unit of c_s: what one move from rest shows,
+        |I₊ − e^{2iD}·Ī₋|, or the swing's size |I₊| + |I₋|
+        (``GentleSpec.residual_any_orientation``)."""
+        if self.spec.residual_any_orientation:
+            return abs(i_plus) + abs(i_minus)
+        return abs(across_value(i_plus, i_minus, move_rad))
 
     def merit(self, x: np.ndarray) -> float:
         y = self.deflection(x)
@@ -171,15 +201,18 @@ class _Problem:
 
     def cuts(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Re(ū·(I + ∇I·(x' − x))) ≤ ε + s for every move, frequency, ± and octagon side u;
-        the same for c_s·A (``swing.across_value``) within ``residual_rad``."""
-        pairs = [(d, w) for d, w, _ in self.pairs]
+        the same for c_s·A (``swing.across_cuts``), or c_s·(|I₊| + |I₋|) in any orientation
+        (``swing.amplitude_cuts``), within ``GentleSpec.residual_at``."""
+        pairs = [(d, w) for d, w, _, _ in self.pairs]
         rows, offsets = octagon_cuts(x, self.basis, self.ts, pairs)
-        bounds = np.repeat([e for _, _, e in self.pairs], 2 * len(DIRECTIONS))
+        bounds = np.repeat([e for _, _, e, _ in self.pairs], 2 * len(DIRECTIONS))
         if self.spec.residual_rad is not None:
-            a_rows, a_offsets = across_cuts(x, self.basis, self.ts, pairs)
+            cuts = amplitude_cuts if self.spec.residual_any_orientation else across_cuts
+            a_rows, a_offsets = cuts(x, self.basis, self.ts, pairs)
             rows = np.vstack([rows, self.turn.c_swing * a_rows])
             offsets = np.concatenate([offsets, self.turn.c_swing * a_offsets])
-            bounds = np.concatenate([bounds, np.full(a_rows.shape[0], self.spec.residual_rad)])
+            per_pair = a_rows.shape[0] // len(pairs)
+            bounds = np.concatenate([bounds, np.repeat([r for *_, r in self.pairs], per_pair)])
         ones = np.ones((rows.shape[0], 1))
         return _pad(rows, s=-ones), bounds + offsets
 
@@ -252,7 +285,7 @@ def design_gentle(modes: ModalSet, ts_s: float, limits: Limits, spec: GentleSpec
             break
     h = np.maximum(p.basis @ x, 0.0)
     h /= h.sum()
-    worst = max(abs(v) for d, w, _ in p.pairs for v in swing_integrals(h, ts_s, d, w))
+    worst = max(abs(v) for d, w, _, _ in p.pairs for v in swing_integrals(h, ts_s, d, w))
     shaper = Shaper(h, ts_s, modes, "gentle_class", None, None,
                     meta={"half_s": spec.half_s, "eps": spec.eps, "worst": worst,
                           "moves_rad": spec.moves_rad, "limits": (limits.v_max, limits.a_max)})

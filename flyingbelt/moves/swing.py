@@ -9,7 +9,8 @@ Summing by parts, Σ_k c_k (e_{k+1} − e_k) = Σ_m e_m (c_{m−1} − c_m) with
 ∂e_m/∂h_j = iD e_m [j < m], so ∂I/∂h_j = iD Σ_{m>j} e_m (c_{m−1} − c_m): one reversed
 cumulative sum per integral. These rows are what the move-class designs linearise:
 ``octagon_cuts`` bounds each linearised |I| by a regular octagon's support lines, and
-``across_cuts`` the combination A = I₊ − e^{2iD}·Ī₋ that reaches the buckle's angle.
+``across_cuts`` the combination A = I₊ − e^{2iD}·Ī₋ that reaches the buckle's angle, and
+``amplitude_cuts`` the swing's size |I₊| + |I₋| = 2R, what reaches it in the worst orientation.
 """
 
 from __future__ import annotations
@@ -67,31 +68,48 @@ def _octagon(x: np.ndarray, basis: np.ndarray, value: complex, gradient: np.ndar
                                                                        strict=True)]
 
 
-def octagon_cuts(x: np.ndarray, basis: np.ndarray, ts_s: float, pairs
-                 ) -> tuple[np.ndarray, np.ndarray]:
-    """The swing integrals linearised at knots x (taps h = basis·x) for every (move [rad],
-    ω [rad/s]) of ``pairs``, each of I₊, I₋ and each octagon side u: rows r and offsets c with
-    Re(ū·I(x')) ≈ r·x' − c. So r·x' ≤ b + c for all u bounds |I(x')| by b/cos(π/8)."""
+def _linearised_cuts(x: np.ndarray, basis: np.ndarray, ts_s: float, pairs, parts
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """The octagon rows and offsets of every complex value ``parts`` makes of each (move, ω):
+    ``parts((I₊, I₋), (∇I₊, ∇I₋), move)`` gives (value, gradient) pairs."""
     h = basis @ x
     rows, offsets = [], []
     for move_rad, omega in pairs:
         values = swing_integrals(h, ts_s, move_rad, omega)
-        for v, g in zip(values, swing_gradients(h, ts_s, move_rad, omega), strict=True):
+        gradients = swing_gradients(h, ts_s, move_rad, omega)
+        for v, g in parts(values, gradients, move_rad):
             r, c = _octagon(x, basis, v, g)
             rows += r
             offsets += c
     return np.array(rows), np.array(offsets)
 
 
+def octagon_cuts(x: np.ndarray, basis: np.ndarray, ts_s: float, pairs
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """The swing integrals linearised at knots x (taps h = basis·x) for every (move [rad],
+    ω [rad/s]) of ``pairs``, each of I₊, I₋ and each octagon side u: rows r and offsets c with
+    Re(ū·I(x')) ≈ r·x' − c. So r·x' ≤ b + c for all u bounds |I(x')| by b/cos(π/8)."""
+    return _linearised_cuts(x, basis, ts_s, pairs,
+                            lambda values, gradients, _: zip(values, gradients, strict=True))
+
+
 def across_cuts(x: np.ndarray, basis: np.ndarray, ts_s: float, pairs
                 ) -> tuple[np.ndarray, np.ndarray]:
     """As ``octagon_cuts``, for A = I₊ − e^{2iD}·Ī₋ (``across_value``) of every (move, ω)."""
-    h = basis @ x
-    rows, offsets = [], []
-    for move_rad, omega in pairs:
-        value = across_value(*swing_integrals(h, ts_s, move_rad, omega), move_rad)
-        gradient = across_value(*swing_gradients(h, ts_s, move_rad, omega), move_rad)
-        r, c = _octagon(x, basis, value, gradient)
-        rows += r
-        offsets += c
-    return np.array(rows), np.array(offsets)
+    return _linearised_cuts(
+        x, basis, ts_s, pairs,
+        lambda values, gradients, d: [(across_value(*values, d), across_value(*gradients, d))])
+
+
+def amplitude_cuts(x: np.ndarray, basis: np.ndarray, ts_s: float, pairs
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """As ``octagon_cuts``, for |I₊| + |I₋| of every (move, ω): rows r and offsets c with
+    Re(ū·I₊(x')) + Re(v̄·I₋(x')) ≈ r·x' − c for each of the 64 pairs of octagon sides (u, v). So
+    r·x' ≤ b + c for all of them bounds |I₊| + |I₋| by b/cos(π/8)."""
+    rows, offsets = octagon_cuts(x, basis, ts_s, pairs)
+    k = len(DIRECTIONS)
+    rows = rows.reshape(len(pairs), 2, k, -1)
+    offsets = offsets.reshape(len(pairs), 2, k)
+    summed = rows[:, 0, :, None, :] + rows[:, 1, None, :, :]  # (pair, u, v, knot)
+    return (summed.reshape(len(pairs) * k * k, -1),
+            (offsets[:, 0, :, None] + offsets[:, 1, None, :]).ravel())

@@ -91,3 +91,15 @@ def swing_residual_pkpk(taps: np.ndarray, ts_s: float, move_rad: float, omega_ra
     decides how much does."""
     i_plus, i_minus = swing_integrals(taps, ts_s, move_rad, omega_rad_s)
     return float(c_swing * abs(across_value(i_plus, i_minus, move_rad)))
+
+
+def swing_size_pkpk(taps: np.ndarray, ts_s: float, move_rad: float, omega_rad_s: float,
+                    c_swing: float) -> float:
+    """The most α − ε2 [rad, pk-pk] the swing a move of ``move_rad`` leaves can show at any
+    later orientation of the buckle: c·(|I₊| + |I₋|) = 2c·R. The two circular swings keep
+    turning at ±ω in the room whatever the rotor does afterwards, so seen across the radius at
+    a later angle α' they add to |I₊ − e^{2iα'}·Ī₋|/2, largest at e^{2iα'} = −I₊/Ī₋: a move that
+    leaves little across its own end angle (``swing_residual_pkpk``) can leave more along it,
+    and the next turn shows it."""
+    i_plus, i_minus = swing_integrals(taps, ts_s, move_rad, omega_rad_s)
+    return float(c_swing * (abs(i_plus) + abs(i_minus)))
