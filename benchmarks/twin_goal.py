@@ -5,8 +5,8 @@ traded against vibration (``--sweep``); and the variants the README weighs (``--
 every strategy on belts whose frequencies are ±5 % off (designed for the nominal one), the
 gentle class with a tighter nominal swing bound, with a looser residual bound off the nominal
 swing frequency, with the swing's whole size bounded (what a later turn can show, not only what
-the move's own end shows), at the swift class's 541 taps (5.4 s), and without the belt's
-participations.
+the move's own end shows), at the swift class's 541 taps (5.4 s), facing newcomers sooner (a
+180° move within 5° of its end by 5.0 s), and without the belt's participations.
 
 Run: .venv/bin/python benchmarks/twin_goal.py [--seeds 0 1 ...] [--sweep] [--variants]
 (about 3 min for six scenes; the sweep adds about 3 min, the variants about 8)
@@ -50,12 +50,14 @@ def metrics(params, strategy, name, targets, bearing, who):
 
 def row(m) -> str:
     return (f"{m.torsion_rms_deg:.2f} / {m.torsion_peak_deg:.2f} | {m.twist_rms_deg:.2f} / "
-            f"{m.twist_peak_deg:.2f} | {m.nutation_rms_deg:.3f} | {m.lag_s:.2f}")
+            f"{m.twist_peak_deg:.2f} | {m.nutation_rms_deg:.3f} | {m.lag_s:.2f} | "
+            f"{m.turn_latency_s:.2f}")
 
 
 def variants(params, modes, weights, strategies, data) -> None:
     """Belts ±5 % off, a tighter nominal swing bound, and no participations (one scene)."""
-    print("\nvariants (the first seed): α − ε2 rms / peak | twist rms / peak | nutation rms | lag")
+    print("\nvariants (the first seed): α − ε2 rms / peak | twist rms / peak | nutation rms | lag "
+          "| turn latency")
     for f in (0.95, 1.05):
         belt = params.replace(cable_lengths_m=tuple(c / f**2 for c in params.cable_lengths_m))
         for n, s in strategies.items():
@@ -66,6 +68,7 @@ def variants(params, modes, weights, strategies, data) -> None:
               "swing's size ≤ 0.8° in any orientation": dict(
                   weights=weights, spec=GentleSpec(residual_any_orientation=True)),
               "541 taps (5.4 s)": dict(weights=weights, spec=GentleSpec(n_taps=541)),
+              "within 5° of 180° by 5.0 s": dict(weights=weights, spec=GentleSpec(facing_s=5.0)),
               "every mode alike": dict(weights=None)}
     for label, kw in tqdm(others.items(), desc="variants", file=sys.stderr):
         s = move_aware_gentle(modes, **kw)
@@ -95,7 +98,8 @@ def main() -> None:
     modes = lin.modal_set()
     weights = participations(lin, modes)
     strategies = {n: build(n, modes, weights=weights) for n in (*OTHERS, NEW)}
-    print("strategy | α − ε2 rms / peak [°] | twist rms / peak [°] | nutation rms [°] | lag [s]")
+    print("strategy | α − ε2 rms / peak [°] | twist rms / peak [°] | nutation rms [°] | lag [s] "
+          "| turn latency [s]")
     for seed in tqdm(args.seeds, desc="scenes", file=sys.stderr):
         data = scene(seed)
         rows = {n: metrics(params, s, n, *data) for n, s in strategies.items()}
@@ -109,7 +113,7 @@ def main() -> None:
         variants(params, modes, weights, strategies, first)
     if args.sweep:
         print(f"\nthe gentle class half-way by T (seed {args.seeds[0]}): T [s] | α − ε2 rms / "
-              "peak | twist rms / peak | nutation rms | lag [s]")
+              "peak | twist rms / peak | nutation rms | lag [s] | turn latency [s]")
         for half in tqdm((2.6, 2.7, 2.8, 3.0), desc="half-way times", file=sys.stderr):
             s = move_aware_gentle(modes, weights=weights, spec=GentleSpec(half_s=half))
             print(f"  {half:.1f} | {row(metrics(params, s, f'half {half}', *first))}")

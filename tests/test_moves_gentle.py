@@ -192,6 +192,31 @@ def test_a_looser_bound_off_the_nominal_belt_turns_it_gentler(strategy, paper_li
         assert across <= bound / math.cos(math.pi / 8) * (1 + 1e-6), f
 
 
+def faced_s(shaper: Shaper, move_rad: float) -> float:
+    """When the stage, through the follower, is within 5° of a step of ``move_rad`` for good."""
+    t, ref = shaped_reference(shaper, move_rad, 9.0)
+    motion, _ = stepper(t, ref, LIMITS.v_max, LIMITS.a_max,
+                        rest_rad=np.where(t > 0, move_rad, 0.0))
+    off = np.abs(motion(t)[0] - move_rad) > 5 * DEG
+    return float(t[np.flatnonzero(off)[-1] + 1])
+
+
+def test_a_facing_time_brings_a_large_move_within_5_degrees_by_then(paper_linear):
+    """``facing_s``: the stage is within 5° of a 180° step by 5.0 s (two ticks later at most:
+    the reference runs a tick behind its target, the follower a tick behind the reference),
+    where the class without it is not; both are half-way by 2.7 s."""
+    modes = paper_linear.modal_set()
+    weights = participations(paper_linear, modes)
+    base = dict(moves_rad=(90 * DEG, 180 * DEG), factors=(1.0,), iters=25)
+    faced = {}
+    for facing_s in (None, 5.0):
+        h, _ = design_gentle(modes, 0.01, LIMITS, GentleSpec(facing_s=facing_s, **base), weights)
+        assert np.sum(h.taps[: round(SPEC.half_s / 0.01)]) >= 0.5 - 1e-9
+        faced[facing_s] = faced_s(h, math.pi)
+    assert faced[5.0] <= 5.0 + 0.02 + 1e-9
+    assert faced[None] > 5.2
+
+
 def test_impossible_specs_are_refused(paper_linear):
     modes = paper_linear.modal_set()
     with pytest.raises(ValueError, match="cannot meet the torsion's conditions, half the move"):
@@ -206,6 +231,10 @@ def test_impossible_specs_are_refused(paper_linear):
         GentleSpec(accel_share=1.5)
     with pytest.raises(ValueError, match="residual_off_rad must be > 0"):
         GentleSpec(residual_off_rad=0.0)
+    with pytest.raises(ValueError, match=r"facing_s must be after half_s \(2.7 s\)"):
+        GentleSpec(facing_s=2.0)
+    with pytest.raises(ValueError, match=r"facing by 1\.0 s"):  # 175° in 1 s: above 180°/s
+        design_gentle(modes, 0.01, LIMITS, GentleSpec(half_s=0.9, facing_s=1.0))
     assert GentleSpec().share == pytest.approx(0.75)  # 60° alongside 180°
 
 

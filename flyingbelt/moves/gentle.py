@@ -27,7 +27,11 @@ subject to
   about 5× slower): the 180° turn is then far rougher, and the twin's scenes with it (README,
   "Digital twin");
 * half the move done by ``half_s`` (Σ_{k < half_s/Ts} h_k ≥ ½): the buckle's lag behind its
-  visitor is about when the turn is half done;
+  visitor is about when the turn is half done; and, if ``facing_s`` is given, the largest move
+  within 5° of its end by then (Σ_{k < facing_s/Ts} h_k ≥ 1 − 5°/D_max: the twin's turn
+  latency counts until the buckle faces a newcomer within 5°). Not the default: by 5.0 s
+  instead of the default class's 5.34 s, it faces a newcomer 0.15 s sooner and turns rougher
+  than ``h2_turns`` (README, "Digital twin");
 * the stage's limits on the taps: the speed with the whole-step margin (``minimax.Limits``);
   the acceleration ``accel_share``·``minimax.QUANTISED_A_MARGIN``·a_max (the margin: the
   follower counts the rounding to whole steps as quantisation). The share is
@@ -71,6 +75,7 @@ from flyingbelt.shaping.turns import swing_omegas
 PENALTY = 1e3  # merit per unit of the worst |I|/ε above 1: feasibility first
 WINDOW_S = 12.0  # the deflection is counted this long from the move's start
 PEAK_STRIDE = 4  # the peak is bounded every 4th tick (40 ms ≪ the 1.7 s torsion period)
+FACING_TOL_RAD = math.radians(5.0)  # "facing" a visitor, as the twin counts it
 
 
 @dataclass(frozen=True)
@@ -79,6 +84,7 @@ class GentleSpec:
 
     n_taps: int = 701
     half_s: float = 2.7
+    facing_s: float | None = None  # the largest move within FACING_TOL_RAD of its end by then
     eps: float = 0.07
     eps_nominal: float | None = None  # at f = 1 (default: eps)
     moves_rad: tuple[float, ...] = tuple(math.radians(d) for d in (60, 90, 120, 150, 180))
@@ -90,6 +96,11 @@ class GentleSpec:
     residual_rad: float | None = math.radians(0.8)  # α − ε2 pk-pk a move's swing leaves
     residual_off_rad: float | None = None  # the same off ω_s (default: residual_rad)
     residual_any_orientation: bool = False  # bound the swing's size, not what one move shows
+
+    @property
+    def facing_share(self) -> float:
+        """The share of the largest move done by ``facing_s``: within 5° of its end."""
+        return max(0.5, 1.0 - FACING_TOL_RAD / max(self.moves_rad))
 
     @property
     def share(self) -> float:
@@ -118,6 +129,9 @@ class GentleSpec:
                 raise ValueError(f"{name} must be > 0 or None, got {value}")
         if self.accel_share is not None and not 0 < self.accel_share <= 1:
             raise ValueError(f"accel_share must be in (0, 1], got {self.accel_share}")
+        if self.facing_s is not None and not self.facing_s > self.half_s:
+            raise ValueError(f"facing_s must be after half_s ({self.half_s} s) or None, got "
+                             f"{self.facing_s}")
         if not (self.half_s > 0 and self.eps > 0 and self.n_taps >= 2
                 and (self.eps_nominal is None or self.eps_nominal > 0)):
             raise ValueError(f"need half_s > 0, eps > 0, eps_nominal > 0 and ≥ 2 taps, got "
@@ -131,8 +145,9 @@ class _Problem:
     def __init__(self, modes: ModalSet, ts_s: float, spec: GentleSpec, limits: Limits,
                  weights, swing: str) -> None:
         n, self.d_max = spec.n_taps, max(spec.moves_rad)
-        if spec.half_s >= n * ts_s:
-            raise ValueError(f"half the move by {spec.half_s} s needs more than {n} taps")
+        if max(spec.half_s, spec.facing_s or 0.0) >= n * ts_s:
+            raise ValueError(f"half the move by {spec.half_s} s (facing by {spec.facing_s} s) "
+                             f"needs more than {n} taps")
         self.ts, self.spec = ts_s, spec
         self.basis = hat_basis(n, spec.step)
         self.m = m = self.basis.shape[1]
@@ -150,9 +165,12 @@ class _Problem:
         dx = np.full(m + 1, dh * spec.step)
         dx[0] = dx[-1] = dh  # from and to rest: one tap
         diff = np.eye(m + 1, m) - np.eye(m + 1, m, -1)
-        half = np.sum(self.basis[: round(spec.half_s / ts_s)], axis=0)
-        self.a_ub = np.vstack([_pad(diff), _pad(-diff), _pad(-half[None, :])])  # |Δx|, ½ ≤ Σ
-        self.b_ub = np.concatenate([dx, dx, [-0.5]])
+        done = [(spec.half_s, 0.5)]  # (by when [s], the share of the move done by then)
+        if spec.facing_s is not None:
+            done.append((spec.facing_s, spec.facing_share))
+        sums = np.array([np.sum(self.basis[: round(t / ts_s)], axis=0) for t, _ in done])
+        self.a_ub = np.vstack([_pad(diff), _pad(-diff), _pad(-sums)])  # |Δx|, share ≤ Σ
+        self.b_ub = np.concatenate([dx, dx, [-share for _, share in done]])
 
     def deflection(self, x: np.ndarray) -> np.ndarray:
         """α − ε2 [rad] of the largest move through the taps B x."""
@@ -262,15 +280,16 @@ def design_gentle(modes: ModalSet, ts_s: float, limits: Limits, spec: GentleSpec
                   weights=None, swing: str = "swing", progress=None) -> tuple[Shaper, float]:
     """The gentle class shaper and its worst |I±| over the spec's moves and frequencies.
     ``weights``: the modes' participations in α − ε2 (``deflection.participations``; default:
-    alike). Raises ``ValueError`` if the torsion's conditions, the half-way time and the
-    stage's limits cannot all hold at the spec's length."""
+    alike). Raises ``ValueError`` if the torsion's conditions, the half-way time (and the
+    facing time) and the stage's limits cannot all hold at the spec's length."""
     spec = GentleSpec() if spec is None else spec
     p = _Problem(modes, ts_s, spec, limits, weights, swing)
     x = p.solve(None, 0.0)
     if x is None:
+        facing = "" if spec.facing_s is None else f", facing by {spec.facing_s} s"
         raise ValueError(f"{spec.n_taps} taps cannot meet the torsion's conditions, half the "
-                         f"move by {spec.half_s} s and the stage's limits: allow more taps or "
-                         "a later half-way time")
+                         f"move by {spec.half_s} s{facing} and the stage's limits: allow more "
+                         "taps or a later half-way time")
     current, radius = p.merit(x), p.x_max / 4
     for _ in range(spec.iters):
         trial = p.solve(x, radius)
