@@ -335,7 +335,7 @@ MUTATIONS: list[Mutation] = [
       ("test_twin_crowd.py",), "two belts' keep-out circles may overlap"),
     # -- gentle moves ------------------------------------------------------------------------
     m("gentle-no-half-way", "moves", "flyingbelt/moves/gentle.py",
-      "np.concatenate([dx, dx, [-0.5]", "np.concatenate([dx, dx, [0.0]",
+      "done = [(spec.half_s, 0.5)]", "done = [(spec.half_s, 0.0)]",
       ("test_moves_gentle.py",), "the gentle class need not be half-way by its time"),
     m("gentle-loose-swing", "moves", "flyingbelt/moves/gentle.py",
       "return _pad(rows, s=-ones), bounds + offsets",
