@@ -233,7 +233,8 @@ def test_impossible_specs_are_refused(paper_linear):
         GentleSpec(residual_off_rad=0.0)
     with pytest.raises(ValueError, match=r"facing_s must be after half_s \(2.7 s\)"):
         GentleSpec(facing_s=2.0)
-    with pytest.raises(ValueError, match=r"facing by 1\.0 s"):  # 175° in 1 s: above 180°/s
+    # 175° in 1 s: faster than 180°/s
+    with pytest.raises(ValueError, match=r"within 5° of its end by 1\.0 s"):
         design_gentle(modes, 0.01, LIMITS, GentleSpec(half_s=0.9, facing_s=1.0))
     assert GentleSpec().share == pytest.approx(0.75)  # 60° alongside 180°
 

@@ -30,8 +30,8 @@ subject to
   visitor is about when the turn is half done; and, if ``facing_s`` is given, the largest move
   within 5° of its end by then (Σ_{k < facing_s/Ts} h_k ≥ 1 − 5°/D_max: the twin's turn
   latency counts until the buckle faces a newcomer within 5°). Not the default: by 5.0 s
-  instead of the default class's 5.34 s, it faces a newcomer 0.15 s sooner and turns rougher
-  than ``h2_turns`` (README, "Digital twin");
+  instead of the default class's 5.34 s, it faces newcomers 0.15 s sooner on the twin's 60 s
+  scene and turns rougher than ``h2_turns`` there (README, "Digital twin");
 * the stage's limits on the taps: the speed with the whole-step margin (``minimax.Limits``);
   the acceleration ``accel_share``·``minimax.QUANTISED_A_MARGIN``·a_max (the margin: the
   follower counts the rounding to whole steps as quantisation). The share is
@@ -146,8 +146,8 @@ class _Problem:
                  weights, swing: str) -> None:
         n, self.d_max = spec.n_taps, max(spec.moves_rad)
         if max(spec.half_s, spec.facing_s or 0.0) >= n * ts_s:
-            raise ValueError(f"half the move by {spec.half_s} s (facing by {spec.facing_s} s) "
-                             f"needs more than {n} taps")
+            raise ValueError(f"half the move by {spec.half_s} s{_facing(spec)} needs more than "
+                             f"{n} taps")
         self.ts, self.spec = ts_s, spec
         self.basis = hat_basis(n, spec.step)
         self.m = m = self.basis.shape[1]
@@ -253,6 +253,10 @@ class _Problem:
         return qp(quad, lin, self.a_eq, self.b_eq, np.vstack(a_ub), np.concatenate(b_ub), m)
 
 
+def _facing(spec: GentleSpec) -> str:
+    return "" if spec.facing_s is None else f", within 5° of its end by {spec.facing_s} s"
+
+
 def _pad(rows: np.ndarray, p: np.ndarray | None = None, s: np.ndarray | None = None
          ) -> np.ndarray:
     """Rows on x widened by their columns for the peak p and the slack s (zero by default)."""
@@ -286,10 +290,9 @@ def design_gentle(modes: ModalSet, ts_s: float, limits: Limits, spec: GentleSpec
     p = _Problem(modes, ts_s, spec, limits, weights, swing)
     x = p.solve(None, 0.0)
     if x is None:
-        facing = "" if spec.facing_s is None else f", facing by {spec.facing_s} s"
         raise ValueError(f"{spec.n_taps} taps cannot meet the torsion's conditions, half the "
-                         f"move by {spec.half_s} s{facing} and the stage's limits: allow more "
-                         "taps or a later half-way time")
+                         f"move by {spec.half_s} s{_facing(spec)} and the stage's limits: allow "
+                         "more taps or a later half-way (or facing) time")
     current, radius = p.merit(x), p.x_max / 4
     for _ in range(spec.iters):
         trial = p.solve(x, radius)
