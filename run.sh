@@ -23,6 +23,23 @@ fi
 export MPLBACKEND=${MPLBACKEND:-Agg}
 if [ "${1:-}" = "--test" ]; then
   shift
+  # What the tests need from the system: the firmware's host build (cmake, g++), the installer
+  # app's browser test (Debian's chromium, driven by Playwright), the fleet's real broker and
+  # its TLS certificates (mosquitto, openssl). apt-get installs what is missing.
+  need=()
+  for tool in cmake:cmake g++:g++ chromium:chromium mosquitto_passwd:mosquitto openssl:openssl; do
+    command -v "${tool%%:*}" >/dev/null || need+=("${tool#*:}")
+  done
+  if [ ${#need[@]} -gt 0 ]; then
+    sudo=(); [ "$(id -u)" = 0 ] || sudo=(sudo -n)
+    echo "installing ${need[*]} with apt-get (the tests need them) ..." >&2
+    if ! { "${sudo[@]}" apt-get update -qq && "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive \
+             apt-get install -y -qq "${need[@]}" >/dev/null; }; then
+      echo "could not install ${need[*]} (the tests need them): run" \
+           "'sudo apt-get install ${need[*]}', then $0 --test again" >&2
+      exit 1
+    fi
+  fi
   .venv/bin/ruff check .
   cmake -S firmware/host -B build/host -DCMAKE_BUILD_TYPE=Release >/dev/null
   cmake --build build/host -j 2 >/dev/null
