@@ -9,7 +9,7 @@ the move's own end shows), at the swift class's 541 taps (5.4 s), facing newcome
 180° move within 5° of its end by 5.0 s), and without the belt's participations.
 
 Run: .venv/bin/python benchmarks/twin_goal.py [--seeds 0 1 ...] [--sweep] [--variants]
-(about 3 min for six scenes; the sweep adds about 3 min, the variants about 8)
+(about 3 min for six scenes; the sweep adds about 3 min, the variants about 10)
 """
 
 import argparse
@@ -55,7 +55,7 @@ def row(m) -> str:
 
 
 def variants(params, modes, weights, strategies, data) -> None:
-    """Belts ±5 % off, a tighter nominal swing bound, and no participations (one scene)."""
+    """Belts ±5 % off, and the gentle class's variants the README weighs (one scene)."""
     print("\nvariants (the first seed): α − ε2 rms / peak | twist rms / peak | nutation rms | lag "
           "| turn latency")
     for f in (0.95, 1.05):
