@@ -406,6 +406,9 @@ MUTATIONS: list[Mutation] = [
       "U=np.minimum(t / ts_s, 1.0)", "U=np.ones_like(t)",
       ("test_moves_deflection.py",), "the stage jumps instead of moving over the tick"),
     # -- the follower a strategy needs -------------------------------------------------------
+    m("app-monitor-target-unwrapped", "app", "flyingbelt/app/ui/monitor.py",
+      "{wrap_deg(target):.2f}</span>", "{target:.2f}</span>",
+      ("test_app_logic.py",), "the monitor shows the board's target with its turns, off the dial"),
     m("follower-old-board-unchecked", "device", "flyingbelt/device/strategy_upload.py",
       "    if not board.quantised_follower:", "    if False:",
       ("test_device_follower_needs.py",),

@@ -279,6 +279,23 @@ def test_monitor_frame_rate_and_window():
     assert wrap_deg(350.0) == pytest.approx(-10.0) and wrap_deg(-190) == pytest.approx(170)
 
 
+def test_the_boards_target_is_shown_on_the_dial_and_its_turns_are_said(tmp_path):
+    """The stage turns the shortest way, so its target can be turns from home: the monitor shows
+    it on the dial (as the plot does) and says the count with its turns only when there are
+    any."""
+    from flyingbelt.app.ui import InstallerApp
+    from flyingbelt.planning import STEPS_PER_REV
+
+    tab = InstallerApp(tmp_path).monitor
+    for steps, dial, turns in ((-STEPS_PER_REV * 332.64 / 360, "27.36", "-332.64° from home"),
+                               (STEPS_PER_REV * 90 / 360, "90.00", None),
+                               (-STEPS_PER_REV // 2, "-180.00", None)):
+        tab.update({"state": "RUN", "target": str(round(steps))}, draw=False)
+        text = tab.board.value
+        assert f'<span class="fb-board-target">{dial}</span>°' in text, text
+        assert (turns in text) if turns else ("from home" not in text), text
+
+
 def test_widgets_show_messages_not_tracebacks(tmp_path):
     from flyingbelt.app.ui import InstallerApp
 

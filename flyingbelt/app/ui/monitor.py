@@ -7,6 +7,7 @@ import html
 
 import ipywidgets as w
 
+from flyingbelt.app.monitor import wrap_deg
 from flyingbelt.app.session import steps_to_deg
 
 
@@ -29,6 +30,15 @@ class MonitorTab:
         scene = "" if t is None else f' at scene time <span class="fb-scene-t">{t:.2f}</span> s'
         target = steps_to_deg(int(st.get("target", 0)))
         self.board.value = (f'board: {html.escape(st.get("state", "?"))}, target '
-                            f'<span class="fb-board-target">{target:.2f}</span>°{scene}')
+                            f'<span class="fb-board-target">{wrap_deg(target):.2f}</span>°'
+                            f'{scene}{turns_words(target)}')
         if draw:
             self.plot.value = inst.monitor.figure_png()
+
+
+def turns_words(target_deg: float) -> str:
+    """The board's target counted from home with its whole turns, when it has any: the stage
+    turns the shortest way, so after a while of tracking it can be turns away from home."""
+    if abs(target_deg - wrap_deg(target_deg)) < 0.005:
+        return ""
+    return f" ({target_deg:.2f}° from home, whole turns counted)"
