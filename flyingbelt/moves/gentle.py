@@ -99,7 +99,7 @@ class GentleSpec:
 
     @property
     def facing_share(self) -> float:
-        """The share of the largest move done by ``facing_s``: within 5° of its end."""
+        """The share of the largest move done by ``facing_s``: within FACING_TOL_RAD of its end."""
         return max(0.5, 1.0 - FACING_TOL_RAD / max(self.moves_rad))
 
     @property
@@ -254,7 +254,9 @@ class _Problem:
 
 
 def _facing(spec: GentleSpec) -> str:
-    return "" if spec.facing_s is None else f", within 5° of its end by {spec.facing_s} s"
+    if spec.facing_s is None:
+        return ""
+    return f", within {math.degrees(FACING_TOL_RAD):g}° of its end by {spec.facing_s} s"
 
 
 def _pad(rows: np.ndarray, p: np.ndarray | None = None, s: np.ndarray | None = None
