@@ -108,6 +108,14 @@ class ModalSet:
         """The same modes, all at robustness ``order``."""
         return ModalSet(tuple(Mode(m.omega, m.xi, m.name, m.band, order) for m in self.modes))
 
+    def scaled(self, factor: float) -> ModalSet:
+        """The same modes with every frequency × ``factor`` (a belt whose true frequencies are
+        off its design's)."""
+        if not (math.isfinite(factor) and factor > 0):
+            raise ValueError(f"the frequency factor must be finite and > 0, got {factor!r}")
+        return ModalSet(tuple(Mode(m.omega * factor, m.xi, m.name, m.band, m.order)
+                              for m in self.modes))
+
     # -- modes files (TOML) ------------------------------------------------------------
     def to_toml(self) -> str:
         lines = ["# flyingbelt modes file: omega [rad/s], xi [-], optional band [rad/s]"]

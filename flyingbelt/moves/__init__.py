@@ -12,9 +12,12 @@
 * ``gentle``: a class shaper with the least deflection while turning, half the move done early
   (``move_aware_gentle``'s large class, the board's default: the quietest while tracking),
   designed on ``turn_deflection`` (α − ε2 during a turn, the swing about its dragged rest point).
+* ``calm``: the same deflection made small with every move settled by 5.4 s, bounded on the turn
+  model itself (``move_aware_calm``: what the point-to-point goals cost while tracking).
+* ``trust_region``: the trust-region loop of the sequential convex designs.
 * ``strategy``: ``MoveStrategy`` (shapers + edges), ``single``, ``move_aware``,
-  ``move_aware_direct``, ``move_aware_minimax``, ``move_aware_gentle``, ``move_aware_swift``
-  and ``best`` (the best for a single move: ``move_aware_swift``).
+  ``move_aware_direct``, ``move_aware_minimax``, ``move_aware_gentle``, ``move_aware_swift``,
+  ``move_aware_calm`` and ``best`` (the best for a single move: ``move_aware_swift``).
 * ``paper_row``: ``move_aware_swift``'s row in ``flyingbelt reproduce``'s table.
 * ``sweeps``: the settle curve, true-frequency and streamed-target figures.
 * ``settle``: when a move has settled.

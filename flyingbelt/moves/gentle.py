@@ -67,6 +67,7 @@ from flyingbelt.moves.swing import (
     octagon_cuts,
     swing_integrals,
 )
+from flyingbelt.moves.trust_region import descend
 from flyingbelt.moves.turn_deflection import TurnDeflection
 from flyingbelt.shaping import Shaper
 from flyingbelt.shaping.conditions import equality_system
@@ -295,18 +296,7 @@ def design_gentle(modes: ModalSet, ts_s: float, limits: Limits, spec: GentleSpec
         raise ValueError(f"{spec.n_taps} taps cannot meet the torsion's conditions, half the "
                          f"move by {spec.half_s} s{_facing(spec)} and the stage's limits: allow "
                          "more taps or a later half-way (or facing) time")
-    current, radius = p.merit(x), p.x_max / 4
-    for _ in range(spec.iters):
-        trial = p.solve(x, radius)
-        if progress is not None:
-            progress.update(1)
-        value = p.merit(trial) if trial is not None else math.inf
-        if value < current:
-            x, current, radius = trial, value, min(1.5 * radius, p.x_max)
-        else:
-            radius /= 2
-        if radius < 1e-6 * p.x_max:
-            break
+    x = descend(p.solve, p.merit, x, p.x_max / 4, p.x_max, spec.iters, progress)
     h = np.maximum(p.basis @ x, 0.0)
     h /= h.sum()
     worst = max(abs(v) for d, w, _, _ in p.pairs for v in swing_integrals(h, ts_s, d, w))

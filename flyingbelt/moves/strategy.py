@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from flyingbelt.modes import ModalSet
+from flyingbelt.moves.calm import CalmSpec, design_calm
 from flyingbelt.moves.classes import design_class
 from flyingbelt.moves.direct import design_direct
 from flyingbelt.moves.gentle import GentleSpec, design_gentle
@@ -41,6 +42,7 @@ from flyingbelt.units import DEG
 DEFAULT_EDGE = 60 * DEG
 DEFAULT_SF_LARGE = 0.15
 GENTLE = GentleSpec()
+CALM = CalmSpec()
 
 
 @dataclass(frozen=True)
@@ -174,6 +176,26 @@ def move_aware_gentle(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
         edge_rad = followable_move_rad(small, *limits)
     large, _ = design_gentle(modes, ts_s, Limits(*limits), spec, weights)
     return MoveStrategy((small, large), (edge_rad,), "move_aware_gentle")
+
+
+#: The calm strategy's edge: the largest move the point-to-point goal asks to settle within the
+#: plain H2 shaper's length; larger moves go to the calm class.
+CALM_EDGE = 45 * DEG
+
+
+@functools.lru_cache(maxsize=8)
+def move_aware_calm(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
+                    weights: tuple[float, ...] | None = None,
+                    limits: tuple[float, float] = (180 * DEG, 720 * DEG),
+                    spec: CalmSpec = CALM) -> MoveStrategy:
+    """K = 2: the plain H2 shaper up to 45°, the calm class above (``moves.calm``: the least
+    deflection while turning that still settles every move by 5.4 s). Not a board setting: it
+    shows what the point-to-point goals cost while the belt tracks visitors (README, "Digital
+    twin"). ``weights``: the modes' participations, as for ``move_aware_gentle``. Cached: its
+    design takes about a minute."""
+    small = design(modes, ts_s, s_f)
+    large, _ = design_calm(modes, ts_s, Limits(*limits), spec, weights)
+    return MoveStrategy((small, large), (CALM_EDGE,), "move_aware_calm")
 
 
 @functools.lru_cache(maxsize=8)

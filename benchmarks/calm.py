@@ -1,0 +1,98 @@
+"""What the point-to-point goals cost while the belt tracks visitors: the calm class
+(``flyingbelt.moves.calm``, the least deflection while turning that still settles every move by
+5.4 s) against h2_turns, the gentle class (the board's default, 7 s) and the swift class.
+
+Prints, on the nonlinear model through the stepper model (180°/s, 720°/s²):
+* the calm strategy's settle time for 1°..180° (20 s runs), its 180° residual against constant
+  velocity's, and 180° on belts whose true frequencies are ±5 % off (pk-pk from 5.4 s on);
+* the peak of α − ε2 during an isolated 180° turn, for every strategy;
+* the digital twin's figures on ``--seeds`` (60 s scenes) and two verdicts for the calm
+  strategy: against the twin table's own rivals (no shaping, h2, h2_turns) and against every
+  strategy here.
+
+Run: .venv/bin/python benchmarks/calm.py [--seeds 0 3 12 44] [--settle-off 0.4]
+(about 2 min, and 20 s per scene)
+"""
+
+import argparse
+import math
+import sys
+import warnings
+
+import numpy as np
+from tqdm import tqdm
+from twin_goal import metrics, row, scene, verdict
+
+from flyingbelt import load_belt
+from flyingbelt.model.linear import linearize
+from flyingbelt.moves.calm import CalmSpec
+from flyingbelt.moves.deflection import participations
+from flyingbelt.moves.evaluate import run_targets, settle_move
+from flyingbelt.moves.settle import move_settle
+from flyingbelt.moves.strategy import move_aware_calm
+from flyingbelt.moves.sweeps import deflection_models
+from flyingbelt.twin.strategies import build
+from flyingbelt.units import DEG
+
+MOVES = [1, 5, 10, 20, 30, 45, 50, 60, 75, 90, 105, 120, 135, 150, 165, 180]
+RIVALS = ("none", "h2", "h2_turns", "move_aware_gentle", "move_aware_swift")
+CALM = "move_aware_calm"
+
+
+def point_to_point(params, calm) -> None:
+    cv = settle_move(params, "constant_velocity", math.pi)
+    print("calm strategy, point to point: move [°] | settles [s] | α − ε2 / twist pk-pk after [°]")
+    for deg in tqdm(MOVES, desc="moves", file=sys.stderr):
+        m = settle_move(params, calm, deg * DEG)
+        print(f"  {deg:>3} | {m.settle_s:.2f} | {m.torsion_pkpk_deg:.3f} / {m.twist_pkpk_deg:.3f}")
+    m = settle_move(params, calm, math.pi)
+    print(f"  180° against constant velocity ({cv.torsion_pkpk_deg:.1f}°): "
+          f"{cv.torsion_pkpk_deg / m.torsion_pkpk_deg:.0f}× below")
+    for f in (0.95, 1.05):
+        belt = params.replace(cable_lengths_m=tuple(c / f**2 for c in params.cable_lengths_m))
+        m = move_settle(run_targets(belt, calm, [(0.0, math.pi)], 20.0), math.pi,
+                        window_from_s=5.4)
+        print(f"  180°, true frequencies ×{f:g}: α − ε2 {m.torsion_pkpk_deg:.2f}°, twist "
+              f"{m.twist_pkpk_deg:.2f}° pk-pk from 5.4 s on")
+
+
+def turn_peaks(params, strategies, weights) -> None:
+    print("\nan isolated 180° turn: peak |α − ε2| on the way [°] (nonlinear model)")
+    for name, s in strategies.items():
+        if name == "none":
+            continue
+        y = deflection_models(params, s.shaper_for(math.pi), math.pi, weights)["nonlinear"]
+        print(f"  {name:>18} | {np.max(np.abs(y)) / DEG:.2f}")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0, 3, 12, 44])
+    ap.add_argument("--settle-off", type=float, default=math.degrees(CalmSpec().settle_off_rad),
+                    help="the bound on 180°'s tail on belts ±5 %% off [°, amplitude]")
+    args = ap.parse_args()
+    warnings.simplefilter("ignore")
+    params = load_belt()
+    lin = linearize(params)
+    modes = lin.modal_set()
+    weights = participations(lin, modes)
+    strategies = {n: build(n, modes, weights=weights) for n in RIVALS}
+    spec = CalmSpec(settle_off_rad=math.radians(args.settle_off))
+    strategies[CALM] = move_aware_calm(modes, weights=weights, spec=spec)
+    point_to_point(params, strategies[CALM])
+    turn_peaks(params, strategies, weights)
+    print("\ntwin: strategy | α − ε2 rms / peak [°] | twist rms / peak [°] | nutation rms [°] | "
+          "lag [s] | turn latency [s]")
+    for seed in tqdm(args.seeds, desc="scenes", file=sys.stderr):
+        data = scene(seed)
+        rows = {n: metrics(params, s, n, *data) for n, s in strategies.items()}
+        print(f"seed {seed}:")
+        for n, m in rows.items():
+            print(f"  {n:>18} | {row(m)}")
+        table = {n: rows[n] for n in ("none", "h2", "h2_turns", CALM)}
+        print(f"  against the twin table's strategies: {verdict(table, CALM)}")
+        print(f"  against all of them: {verdict(rows, CALM)}")
+
+
+if __name__ == "__main__":
+    main()
