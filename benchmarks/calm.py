@@ -21,7 +21,7 @@ import warnings
 
 import numpy as np
 from tqdm import tqdm
-from twin_goal import metrics, row, scene, verdict
+from twin_goal import HEADER, scene_rows, verdict
 
 from flyingbelt import load_belt
 from flyingbelt.model.linear import linearize
@@ -81,14 +81,9 @@ def main() -> None:
     strategies[CALM] = move_aware_calm(modes, weights=weights, spec=spec)
     point_to_point(params, strategies[CALM])
     turn_peaks(params, strategies, weights)
-    print("\ntwin: strategy | α − ε2 rms / peak [°] | twist rms / peak [°] | nutation rms [°] | "
-          "lag [s] | turn latency [s]")
+    print(f"\ntwin: {HEADER}")
     for seed in tqdm(args.seeds, desc="scenes", file=sys.stderr):
-        data = scene(seed)
-        rows = {n: metrics(params, s, n, *data) for n, s in strategies.items()}
-        print(f"seed {seed}:")
-        for n, m in rows.items():
-            print(f"  {n:>18} | {row(m)}")
+        rows = scene_rows(params, strategies, seed)
         table = {n: rows[n] for n in ("none", "h2", "h2_turns", CALM)}
         print(f"  against the twin table's strategies: {verdict(table, CALM)}")
         print(f"  against all of them: {verdict(rows, CALM)}")

@@ -75,6 +75,20 @@ def variants(params, modes, weights, strategies, data) -> None:
         print(f"  {NEW}, {label} | {row(metrics(params, s, label, *data))}")
 
 
+HEADER = ("strategy | α − ε2 rms / peak [°] | twist rms / peak [°] | nutation rms [°] | lag [s] "
+          "| turn latency [s]")
+
+
+def scene_rows(params, strategies: dict, seed: int) -> dict:
+    """Every strategy's twin figures on the scene ``seed``, printed a row each."""
+    data = scene(seed)
+    rows = {n: metrics(params, s, n, *data) for n, s in strategies.items()}
+    print(f"seed {seed}:")
+    for n, m in rows.items():
+        print(f"  {n:>18} | {row(m)}")
+    return rows
+
+
 def verdict(rows: dict, name: str = NEW) -> str:
     """Is ``name`` the quietest of them all on each figure, within the lag budget of h2's?"""
     new, h2 = rows[name], rows["h2"]
@@ -98,14 +112,9 @@ def main() -> None:
     modes = lin.modal_set()
     weights = participations(lin, modes)
     strategies = {n: build(n, modes, weights=weights) for n in (*OTHERS, NEW)}
-    print("strategy | α − ε2 rms / peak [°] | twist rms / peak [°] | nutation rms [°] | lag [s] "
-          "| turn latency [s]")
+    print(HEADER)
     for seed in tqdm(args.seeds, desc="scenes", file=sys.stderr):
-        data = scene(seed)
-        rows = {n: metrics(params, s, n, *data) for n, s in strategies.items()}
-        print(f"seed {seed}:")
-        for n, m in rows.items():
-            print(f"  {n:>18} | {row(m)}")
+        rows = scene_rows(params, strategies, seed)
         print(f"  {verdict(rows)}")
         print(f"  {verdict(rows, SWIFT)}")
     first = scene(args.seeds[0]) if args.sweep or args.variants else None

@@ -5,13 +5,16 @@ import math
 
 import numpy as np
 import pytest
+from point_to_point import (
+    check_180_degrees,
+    check_every_size,
+    check_true_frequencies_5_percent_off,
+)
 
 from flyingbelt.modes import ModalSet, Mode
 from flyingbelt.moves.calm import CalmSpec, _low_rank, design_calm
 from flyingbelt.moves.deflection import participations
-from flyingbelt.moves.evaluate import run_targets, settle_move
 from flyingbelt.moves.minimax import Limits
-from flyingbelt.moves.settle import move_settle
 from flyingbelt.moves.strategy import CALM_EDGE, move_aware_calm
 from flyingbelt.moves.sweeps import deflection_models
 from flyingbelt.moves.trust_region import descend
@@ -53,28 +56,16 @@ def test_it_is_5_4_s_long_and_within_the_stages_limits(large):
 
 
 def test_180_degrees_settles_by_5_4_s_100x_below_constant_velocity(paper, strategy):
-    cv = settle_move(paper, "constant_velocity", math.pi)
-    m = settle_move(paper, strategy, math.pi)
-    assert m.settle_s <= 5.4 + 1e-9
-    assert m.torsion_pkpk_deg * 100 <= cv.torsion_pkpk_deg
-    assert m.twist_pkpk_deg <= 0.5
+    check_180_degrees(paper, strategy)
 
 
 def test_every_size_settles_small_ones_as_soon_as_h2(paper, strategy):
-    h2_end = strategy.shapers[0].duration_s
     assert strategy.edges_rad == (CALM_EDGE,) and CALM_EDGE == 45 * DEG
-    for deg in (2, 30, 45):
-        assert settle_move(paper, strategy, deg * DEG).settle_s <= h2_end + 1e-9, deg
-    for deg in (50, 75, 105, 135, 165):
-        assert settle_move(paper, strategy, deg * DEG).settle_s <= 5.4 + 1e-9, deg
+    check_every_size(paper, strategy, (2, 30, 45), (50, 75, 105, 135, 165))
 
 
 def test_180_degrees_with_true_frequencies_5_percent_off(paper, strategy):
-    for f in (0.95, 1.05):
-        belt = paper.replace(cable_lengths_m=tuple(lc / f**2 for lc in paper.cable_lengths_m))
-        res = run_targets(belt, strategy, [(0.0, math.pi)], 14.0)
-        m = move_settle(res, math.pi, window_from_s=5.4)
-        assert m.torsion_pkpk_deg <= 1.0 and m.twist_pkpk_deg <= 1.0, f
+    check_true_frequencies_5_percent_off(paper, strategy)
 
 
 def test_its_180_degree_turn_deflects_the_belt_less_than_h2_turns(paper, paper_linear,

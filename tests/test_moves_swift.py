@@ -6,12 +6,14 @@ import math
 import control
 import numpy as np
 import pytest
+from point_to_point import (
+    check_180_degrees,
+    check_every_size,
+    check_true_frequencies_5_percent_off,
+)
 
-from flyingbelt.moves.evaluate import run_targets
 from flyingbelt.moves.minimax import QUANTISED_A_MARGIN, Limits, Swift, design_minimax
-from flyingbelt.moves.settle import move_settle
 from flyingbelt.moves.strategy import SWIFT, SWIFT_TAPS, move_aware_swift
-from flyingbelt.moves.sweeps import settle_move
 from flyingbelt.moves.swing import swing_integrals
 from flyingbelt.planning import shaped_reference, stepper
 from flyingbelt.units import DEG
@@ -109,27 +111,15 @@ def test_torsion_is_zvdd(large, paper_linear):
 
 
 def test_180_degrees_settles_in_5_4_s_100x_below_constant_velocity(paper, strategy):
-    cv = settle_move(paper, "constant_velocity", math.pi)
-    m = settle_move(paper, strategy, math.pi)
-    assert m.settle_s <= 5.4 + 1e-9
-    assert m.torsion_pkpk_deg * 100 <= cv.torsion_pkpk_deg
-    assert m.twist_pkpk_deg <= 0.5
+    check_180_degrees(paper, strategy)
 
 
 def test_every_size_settles_small_ones_as_soon_as_h2(paper, strategy):
-    h2_end = strategy.shapers[0].duration_s
-    for deg in (2, 30, 45):
-        assert settle_move(paper, strategy, deg * DEG).settle_s <= h2_end + 1e-9, deg
-    for deg in (75, 120, 150, 170):
-        assert settle_move(paper, strategy, deg * DEG).settle_s <= 5.4 + 1e-9, deg
+    check_every_size(paper, strategy, (2, 30, 45), (75, 120, 150, 170))
 
 
 def test_180_degrees_with_true_frequencies_5_percent_off(paper, strategy):
-    for f in (0.95, 1.05):
-        belt = paper.replace(cable_lengths_m=tuple(lc / f**2 for lc in paper.cable_lengths_m))
-        res = run_targets(belt, strategy, [(0.0, math.pi)], 14.0)
-        m = move_settle(res, math.pi, window_from_s=5.4)
-        assert m.torsion_pkpk_deg <= 1.0 and m.twist_pkpk_deg <= 1.0, f
+    check_true_frequencies_5_percent_off(paper, strategy)
 
 
 def test_the_margin_and_the_spec_are_checked():

@@ -19,19 +19,19 @@ subject to
   ``accel_share``·``minimax.QUANTISED_A_MARGIN``·a_max: ``moves.gentle``).
 
 The torsion needs no conditions of its own: its part of α − ε2 is in y. The tail is bounded on
-every ``TAIL_STRIDE``-th tick of a 12 s window (6.6 s after a 541-tap class: more than two swing
-periods); two undamped modes can line up later than that, which the nonlinear model's 20 s runs
-check (``benchmarks/calm.py``). After the class's end the belt swings freely, so each tail's
-linearisation has rank 2 per mode: the QP bounds it on those few coordinates, with sparse rows
-instead of dense ones (one QP in 0.7 s instead of 11 s here). Solved like the gentle class:
-each step linearises y (exact Jacobians) and solves the QP (Clarabel) within a trust region
-(``trust_region``), the taps piecewise linear between knots every ``step`` taps; the first step
-is linearised at h = 0 (the linear map).
+every ``TAIL_STRIDE``-th tick of a 20 s window (14.6 s after a 541-tap class: six swing
+periods). Two undamped modes can still line up later; the nonlinear model's runs check what is
+left (``benchmarks/calm.py``, the tests). After the class's end the belt swings freely, so each
+tail's linearisation has rank 2 per mode: the QP bounds it on those few coordinates, with sparse
+rows instead of dense ones (in a 12 s window one QP took 0.7 s instead of 11 s). Solved like the
+gentle class: each step linearises y (exact Jacobians) and solves the QP (Clarabel) within a
+trust region (``trust_region``), the taps piecewise linear between knots every ``step`` taps;
+the first step is linearised at h = 0 (the linear map).
 
-What it shows (``benchmarks/calm.py``, README "Digital twin"): a 180° turn through it peaks
-lower than through the gentle class, and it meets the point-to-point goals; while the belt
-tracks visitors it beats ``h2_turns`` on the peaks and the twist, but not always on the rms of
-α − ε2, which the gentle class's 7 s keep lower.
+What it shows (``benchmarks/calm.py``, README "Digital twin"): it meets the point-to-point
+goals, and a 180° turn through it peaks at 3.7° of α − ε2 (``h2_turns``: 4.2°, the gentle class:
+3.4°). While the belt tracks visitors its twist is lower than ``h2_turns``'s, but its α − ε2 rms
+is higher in most scenes, and higher than the gentle class's (7 s) in all.
 """
 
 from __future__ import annotations
