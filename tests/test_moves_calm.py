@@ -12,7 +12,7 @@ from point_to_point import (
 )
 
 from flyingbelt.modes import ModalSet, Mode
-from flyingbelt.moves.calm import CalmSpec, _low_rank, design_calm
+from flyingbelt.moves.calm import TAIL_STRIDE, CalmSpec, _low_rank, design_calm
 from flyingbelt.moves.deflection import participations
 from flyingbelt.moves.minimax import Limits
 from flyingbelt.moves.strategy import CALM_EDGE, move_aware_calm
@@ -87,7 +87,7 @@ def test_a_free_tail_is_rank_two_per_mode(paper_linear, weights, large):
     u, c, c0 = _low_rank(tail_j, tail_o)
     assert u.shape[1] == 2 * len(modes)
     x = np.random.default_rng(1).uniform(0, 2e-3, large.n)
-    exact = (tail_j @ x + tail_o)[::2]
+    exact = (tail_j @ x + tail_o)[::TAIL_STRIDE]
     assert np.max(np.abs(u @ (c @ x + c0) - exact)) <= 1e-9 * np.max(np.abs(exact))
 
 
