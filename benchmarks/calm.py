@@ -21,12 +21,9 @@ import warnings
 
 import numpy as np
 from tqdm import tqdm
-from twin_goal import HEADER, scene_rows, verdict
+from twin_goal import HEADER, paper_belt, scene_rows, verdict
 
-from flyingbelt import load_belt
-from flyingbelt.model.linear import linearize
 from flyingbelt.moves.calm import CalmSpec
-from flyingbelt.moves.deflection import participations
 from flyingbelt.moves.evaluate import run_targets, settle_move
 from flyingbelt.moves.settle import move_settle
 from flyingbelt.moves.strategy import move_aware_calm
@@ -72,10 +69,7 @@ def main() -> None:
                     help="the bound on 180°'s tail on belts ±5 %% off [°, amplitude]")
     args = ap.parse_args()
     warnings.simplefilter("ignore")
-    params = load_belt()
-    lin = linearize(params)
-    modes = lin.modal_set()
-    weights = participations(lin, modes)
+    params, modes, weights = paper_belt()
     strategies = {n: build(n, modes, weights=weights) for n in RIVALS}
     spec = CalmSpec(settle_off_rad=math.radians(args.settle_off))
     strategies[CALM] = move_aware_calm(modes, weights=weights, spec=spec)

@@ -35,6 +35,14 @@ LAG_BUDGET_S = 0.3
 SWIFT = "move_aware_swift"
 
 
+def paper_belt():
+    """The paper's belt, its modes and their participations in α − ε2."""
+    params = load_belt()
+    lin = linearize(params)
+    modes = lin.modal_set()
+    return params, modes, participations(lin, modes)
+
+
 def scene(seed: int):
     """The 60 s scene's targets and ground truth for the belt under the camera."""
     cfg = TwinConfig(seed=seed)
@@ -107,10 +115,7 @@ def main() -> None:
     ap.add_argument("--variants", action="store_true", help="belts ±5 %% off, other designs")
     args = ap.parse_args()
     warnings.simplefilter("ignore")
-    params = load_belt()
-    lin = linearize(params)
-    modes = lin.modal_set()
-    weights = participations(lin, modes)
+    params, modes, weights = paper_belt()
     strategies = {n: build(n, modes, weights=weights) for n in (*OTHERS, NEW)}
     print(HEADER)
     for seed in tqdm(args.seeds, desc="scenes", file=sys.stderr):

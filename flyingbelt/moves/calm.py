@@ -115,16 +115,19 @@ class _Problem:
         self.a_eq = _pad(self.basis.sum(axis=0)[None, :])
         self.b_eq = np.array([1.0])
 
-    def tails(self, h: np.ndarray) -> list[tuple[float, float]]:
-        """(the largest |α − ε2| after the class's end [rad], its bound) for each of the spec's
-        bounds, for taps h."""
-        return [(float(np.max(np.abs(self.turns[f](h, d)[self.n:]))), b)
-                for d, f, b in self.bounds]
+    def responses(self, h: np.ndarray) -> list[tuple[float, float, float, np.ndarray]]:
+        """(move, factor, bound, α − ε2 [rad] over the window) for each of the spec's bounds,
+        for taps h."""
+        return [(d, f, b, self.turns[f](h, d)) for d, f, b in self.bounds]
+
+    def worst_tail(self, responses) -> float:
+        """The largest |α − ε2| after the class's end as a share of its bound."""
+        return max(float(np.max(np.abs(y[self.n:]))) / b for _, _, b, y in responses)
 
     def merit(self, x: np.ndarray) -> float:
-        h = self.basis @ x
-        y = self.turns[1.0](h, self.d_max)
-        over = max(tail - b for tail, b in self.tails(h))
+        out = self.responses(self.basis @ x)
+        y = next(y for d, f, _, y in out if f == 1.0 and d == self.d_max)
+        over = max(float(np.max(np.abs(r[self.n:]))) - b for _, _, b, r in out)
         return float(y @ y + self.spec.peak_weight * y.size * np.max(np.abs(y)) ** 2
                      + PENALTY * max(0.0, over))
 
@@ -215,7 +218,7 @@ def design_calm(modes: ModalSet, ts_s: float, limits: Limits, spec: CalmSpec | N
     x = descend(p.solve, p.merit, x, p.x_max / 4, p.x_max, spec.iters, progress)
     h = np.maximum(p.basis @ x, 0.0)
     h /= h.sum()
-    worst = max(tail / b for tail, b in p.tails(h))
+    worst = p.worst_tail(p.responses(h))
     shaper = Shaper(h, ts_s, modes, "calm_class", None, None,
                     meta={"worst_tail": worst, "moves_rad": spec.moves_rad,
                           "limits": (limits.v_max, limits.a_max)})

@@ -192,7 +192,7 @@ def move_aware_calm(modes: ModalSet, ts_s: float = 0.01, s_f: float = 0.15,
     deflection while turning that still settles every move by 5.4 s). Not a board setting: it
     shows what the point-to-point goals cost while the belt tracks visitors (README, "Digital
     twin"). ``weights``: the modes' participations, as for ``move_aware_gentle``. Cached: its
-    design takes about a minute."""
+    design takes about 20 s."""
     small = design(modes, ts_s, s_f)
     large, _ = design_calm(modes, ts_s, Limits(*limits), spec, weights)
     return MoveStrategy((small, large), (CALM_EDGE,), "move_aware_calm")
