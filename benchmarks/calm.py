@@ -5,12 +5,13 @@
 Prints, on the nonlinear model through the stepper model (180°/s, 720°/s²):
 * the calm strategy's settle time for 1°..180° (20 s runs), its 180° residual against constant
   velocity's, and 180° on belts whose true frequencies are ±5 % off (pk-pk from 5.4 s on);
-* the peak of α − ε2 during an isolated 180° turn, for every strategy;
+* for every strategy, isolated turns: the peak of α − ε2 during 180°, and the mean square of
+  α − ε2 over 12 s of 90°, 150° and 180° (what the calm class minimises) against h2_turns's;
 * the digital twin's figures on ``--seeds`` (60 s scenes) and two verdicts for the calm
   strategy: against the twin table's own rivals (no shaping, h2, h2_turns) and against every
   strategy here.
 
-Run: .venv/bin/python benchmarks/calm.py [--seeds 0 3 12 44] [--settle-off 0.4]
+Run: .venv/bin/python benchmarks/calm.py [--seeds 0 3 12 44] [--settle-off 0.47 0.38]
 (about 2 min, and 20 s per scene)
 """
 
@@ -53,28 +54,32 @@ def point_to_point(params, calm) -> None:
               f"{m.twist_pkpk_deg:.2f}° pk-pk from 5.4 s on")
 
 
-def turn_peaks(params, strategies, weights) -> None:
-    print("\nan isolated 180° turn: peak |α − ε2| on the way [°] (nonlinear model)")
-    for name, s in strategies.items():
-        if name == "none":
-            continue
-        y = deflection_models(params, s.shaper_for(math.pi), math.pi, weights)["nonlinear"]
-        print(f"  {name:>18} | {np.max(np.abs(y)) / DEG:.2f}")
+def turn_deflections(params, strategies, weights) -> None:
+    print("\nisolated turns, nonlinear model: peak |α − ε2| on the way of 180° [°]; mean square "
+          "of α − ε2 over 12 s of 90° / 150° / 180° as a share of h2_turns's")
+    ys = {name: {d: deflection_models(params, s.shaper_for(d * DEG), d * DEG,
+                                      weights)["nonlinear"] for d in (90, 150, 180)}
+          for name, s in strategies.items() if name != "none"}
+    ms = {name: {d: float(np.mean(y**2)) for d, y in y_of.items()} for name, y_of in ys.items()}
+    for name, y_of in ys.items():
+        share = " / ".join(f"{ms[name][d] / ms['h2_turns'][d]:.2f}" for d in y_of)
+        print(f"  {name:>18} | {np.max(np.abs(y_of[180])) / DEG:.2f} | {share}")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 3, 12, 44])
-    ap.add_argument("--settle-off", type=float, default=math.degrees(CalmSpec().settle_off_rad),
-                    help="the bound on 180°'s tail on belts ±5 %% off [°, amplitude]")
+    ap.add_argument("--settle-off", type=float, nargs=2,
+                    default=[math.degrees(b) for b in CalmSpec().settle_off_rad],
+                    help="the bounds on 180°'s tail on belts −5 %% and +5 %% off [°, amplitude]")
     args = ap.parse_args()
     warnings.simplefilter("ignore")
     params, modes, weights = paper_belt()
     strategies = {n: build(n, modes, weights=weights) for n in RIVALS}
-    spec = CalmSpec(settle_off_rad=math.radians(args.settle_off))
+    spec = CalmSpec(settle_off_rad=tuple(math.radians(b) for b in args.settle_off))
     strategies[CALM] = move_aware_calm(modes, weights=weights, spec=spec)
     point_to_point(params, strategies[CALM])
-    turn_peaks(params, strategies, weights)
+    turn_deflections(params, strategies, weights)
     print(f"\ntwin: {HEADER}")
     for seed in tqdm(args.seeds, desc="scenes", file=sys.stderr):
         rows = scene_rows(params, strategies, seed)

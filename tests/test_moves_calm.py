@@ -68,15 +68,33 @@ def test_180_degrees_with_true_frequencies_5_percent_off(paper, strategy):
     check_true_frequencies_5_percent_off(paper, strategy)
 
 
-def test_its_180_degree_turn_deflects_the_belt_less_than_h2_turns(paper, paper_linear,
-                                                                   weights, large):
-    """On the nonlinear model, during the turn; the design's turn model is within 0.1°."""
-    ours = deflection_models(paper, large, math.pi, weights)
+def test_its_large_turns_deflect_the_belt_less_than_through_h2_turns(paper, paper_linear,
+                                                                     weights, large):
+    """On the nonlinear model over 12 s from the move's start: the mean square of α − ε2 (what
+    the class minimises, each large turn relative to its size) ≤ 0.9× h2_turns's for 90°, 150°
+    and 180°, and 180°'s peak ≤ 0.85× h2_turns's (the looser bound at −5 % lowers it); the
+    design's turn model is within 0.1°."""
     turns = design_for_turns(paper_linear.modal_set(), 0.01, 0.15, math.pi, 0.02)
-    theirs = deflection_models(paper, turns, math.pi, weights)["nonlinear"]
-    peak = np.max(np.abs(ours["nonlinear"]))
-    assert peak <= 0.95 * np.max(np.abs(theirs))
+    for deg in (90, 150, 180):
+        ours = deflection_models(paper, large, deg * DEG, weights)
+        theirs = deflection_models(paper, turns, deg * DEG, weights)["nonlinear"]
+        assert np.mean(ours["nonlinear"] ** 2) <= 0.9 * np.mean(theirs**2), deg
+    assert np.max(np.abs(ours["nonlinear"])) <= 0.85 * np.max(np.abs(theirs))
     assert np.max(np.abs(ours["turn"] - ours["nonlinear"])) <= 0.1 * DEG
+
+
+def test_counting_every_large_turn_lowers_their_deflection(paper, paper_linear, weights, large):
+    """The class's energy, Σ_j (D/D_j)²·‖y_j‖² over its turns of 90°..180°, on the nonlinear
+    model: lower than for the same class designed on the 180° turn alone."""
+    alone, _ = design_calm(paper_linear.modal_set(), 0.01, LIMITS,
+                           CalmSpec(energy_moves_rad=(math.pi,)), weights)
+
+    def energy(shaper):
+        return sum((math.pi / d) ** 2
+                   * np.sum(deflection_models(paper, shaper, d, weights)["nonlinear"] ** 2)
+                   for d in CalmSpec().energy_moves_rad)
+
+    assert energy(large) <= 0.99 * energy(alone)
 
 
 def test_a_free_tail_is_rank_two_per_mode(paper_linear, weights, large):
@@ -96,8 +114,12 @@ def test_the_spec_and_the_length_are_checked(paper_linear):
         CalmSpec(settle_rad=0.0)
     with pytest.raises(ValueError, match="factors"):
         CalmSpec(factors=(0.95, 1.0))
+    with pytest.raises(ValueError, match="per factor"):
+        CalmSpec(settle_off_rad=(0.4 * DEG,))
     with pytest.raises(ValueError, match="moves"):
         CalmSpec(moves_rad=())
+    with pytest.raises(ValueError, match="energy's moves"):
+        CalmSpec(energy_moves_rad=(100 * DEG,))
     with pytest.raises(ValueError, match="allow more taps"):
         design_calm(paper_linear.modal_set(), 0.01, LIMITS, CalmSpec(n_taps=81))
 

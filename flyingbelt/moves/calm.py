@@ -6,15 +6,19 @@ turns softly but takes 7 s. Here the taps minimise the belt's deflection *during
 the gentle class does, but what a move leaves is bounded directly on the same turn model
 (``moves.turn_deflection``), after the class's end, instead of through the swing integrals:
 
-    min ‖y(h)‖² + w_peak·N·max_k |y_k(h)|²      (y: α − ε2 of the largest move D),
+    min Σ_j (D/D_j)²·‖y_j(h)‖² + w_peak·N·max_k |y_k(h)|²,
 
-subject to
+with y_j the α − ε2 of the large turns D_j (``energy_moves_rad``: 90°..180°), each counted
+relative to its size, and y the largest one's (D), subject to
 
-* every move D_j of the class, at the belt's nominal frequencies: |y_j(t)| ≤ ``settle_rad``
-  after the class's end (the largest move: ≤ ``settle_largest_rad``, so that 180° leaves less
-  than 1/100 of constant velocity's 49°);
+* every move of the class (``moves_rad``), at the belt's nominal frequencies: |y(t)| ≤
+  ``settle_rad`` after the class's end (the largest move: ≤ ``settle_largest_rad``, so that
+  180° leaves less than 1/100 of constant velocity's 49°);
 * the largest move on belts whose frequencies are × ``factors`` (0.95 and 1.05): the same
-  with ``settle_off_rad`` (the robustness goal: ≤ 1° pk-pk after 180°);
+  with ``settle_off_rad`` (0.47° and 0.38°), for the robustness goal, ≤ 1° pk-pk after 180°.
+  The turn model misses the nonlinear model's tail by different amounts on the two sides
+  (with 0.4° on both, 180° leaves 0.82° and 0.96° pk-pk): these leave 0.95° on both, and the
+  looser bound at −5 % lowers the turn's peak from 4.0° to 3.4°;
 * Σh = 1, h ≥ 0 and the stage's limits on the taps (the speed with its whole-step margin,
   ``accel_share``·``minimax.QUANTISED_A_MARGIN``·a_max: ``moves.gentle``).
 
@@ -29,9 +33,11 @@ trust region (``trust_region``), the taps piecewise linear between knots every `
 the first step is linearised at h = 0 (the linear map).
 
 What it shows (``benchmarks/calm.py``, README "Digital twin"): it meets the point-to-point
-goals, and a 180° turn through it peaks at 3.7° of α − ε2 (``h2_turns``: 4.2°, the gentle class:
-3.4°). While the belt tracks visitors its twist is lower than ``h2_turns``'s, but its α − ε2 rms
-is higher in most scenes, and higher than the gentle class's (7 s) in all.
+goals, and on the nonlinear model the mean square of α − ε2 during 90°, 150° and 180° turns is
+0.77–0.85 of ``h2_turns``'s (the gentle class, 7 s: 0.68–0.72); a 180° turn peaks at 3.4°
+(``h2_turns``: 4.2°). While the belt tracks visitors it meets the twin's goal against the
+table's strategies in 22 of 30 scenes (the gentle class: 25), but the gentle class's α − ε2 rms
+and twist are lower in nearly all.
 """
 
 from __future__ import annotations
@@ -66,9 +72,10 @@ class CalmSpec:
     moves_rad: tuple[float, ...] = _deg(45, 60, 90, 120, 150, 180)
     settle_rad: float = math.radians(0.45)
     settle_largest_rad: float = math.radians(0.2)
-    settle_off_rad: float = math.radians(0.4)
+    settle_off_rad: tuple[float, ...] = _deg(0.47, 0.38)  # one per factor
     factors: tuple[float, ...] = (0.95, 1.05)
-    peak_weight: float = 0.3
+    energy_moves_rad: tuple[float, ...] = _deg(90, 120, 150, 180)
+    peak_weight: float = 0.1
     accel_share: float = 1.0
     step: int = 4
     iters: int = 60
@@ -76,7 +83,7 @@ class CalmSpec:
     def __post_init__(self) -> None:
         if not (self.moves_rad and all(0 < d <= 2 * math.pi for d in self.moves_rad)):
             raise ValueError(f"moves must be in (0, 2π] rad, got {self.moves_rad}")
-        bounds = (self.settle_rad, self.settle_largest_rad, self.settle_off_rad)
+        bounds = (self.settle_rad, self.settle_largest_rad, *self.settle_off_rad)
         if not all(b > 0 for b in bounds):
             raise ValueError(f"the settle bounds must be > 0 rad, got {bounds}")
         if not (0 < self.accel_share <= 1 and self.n_taps >= 2 and self.peak_weight >= 0):
@@ -84,13 +91,27 @@ class CalmSpec:
                              f"{self.accel_share}, {self.n_taps}, {self.peak_weight}")
         if any(not f > 0 or f == 1.0 for f in self.factors):
             raise ValueError(f"factors must be > 0 and off 1, got {self.factors}")
+        if len(self.settle_off_rad) != len(self.factors):
+            raise ValueError(f"need one settle bound off the nominal belt per factor "
+                             f"{self.factors}, got {self.settle_off_rad}")
+        if not (self.energy_moves_rad and set(self.energy_moves_rad) <= set(self.moves_rad)):
+            raise ValueError(f"the energy's moves {self.energy_moves_rad} must be some of the "
+                             f"class's moves {self.moves_rad}")
+
+    def energy_weight(self, move_rad: float, factor: float) -> float:
+        """(D_max/D)² for the energy's moves on the nominal belt, else 0: each large turn's
+        deflection counts relative to its size (it grows about as the move)."""
+        if factor != 1.0 or move_rad not in self.energy_moves_rad:
+            return 0.0
+        return (max(self.moves_rad) / move_rad) ** 2
 
     def bounds(self) -> list[tuple[float, float, float]]:
         """(move [rad], frequency factor, bound on |α − ε2| after the class's end [rad])."""
         d_max = max(self.moves_rad)
         out = [(d, 1.0, self.settle_largest_rad if d == d_max else self.settle_rad)
                for d in self.moves_rad]
-        return out + [(d_max, f, self.settle_off_rad) for f in self.factors]
+        return out + [(d_max, f, b)
+                      for f, b in zip(self.factors, self.settle_off_rad, strict=True)]
 
 
 class _Problem:
@@ -127,8 +148,9 @@ class _Problem:
     def merit(self, x: np.ndarray) -> float:
         out = self.responses(self.basis @ x)
         y = next(y for d, f, _, y in out if f == 1.0 and d == self.d_max)
+        energy = sum(self.spec.energy_weight(d, f) * float(r @ r) for d, f, _, r in out)
         over = max(float(np.max(np.abs(r[self.n:]))) - b for _, _, b, r in out)
-        return float(y @ y + self.spec.peak_weight * y.size * np.max(np.abs(y)) ** 2
+        return float(energy + self.spec.peak_weight * y.size * np.max(np.abs(y)) ** 2
                      + PENALTY * max(0.0, over))
 
     def solve(self, x: np.ndarray | None, radius: float) -> np.ndarray | None:
@@ -137,12 +159,15 @@ class _Problem:
         m, n = self.m, self.n
         at = np.zeros(m) if x is None else x
         peak_rows, peak_rhs, tails = [], [], []
+        quad, lin = self._objective()
         for d, f, bound in self.bounds:
             y, jac = self.turns[f].jacobian(self.basis @ at, d)
             jac = jac @ self.basis
             offset = y - jac @ at
+            if w := self.spec.energy_weight(d, f):  # ‖y_j‖² linearised
+                quad[:m, :m] += 2 * w * jac.T @ jac
+                lin[:m] += 2 * w * jac.T @ offset
             if f == 1.0 and d == self.d_max:
-                quad, lin = self._objective(jac, offset)
                 jp, op = jac[:n:PEAK_STRIDE], offset[:n:PEAK_STRIDE]
                 ones = np.ones((jp.shape[0], 1))
                 peak_rows += [_pad(jp, -ones), _pad(-jp, -ones)]
@@ -172,14 +197,13 @@ class _Problem:
         return qp(quad, np.pad(lin, (0, k)), np.vstack(eq), np.concatenate(eq_rhs),
                   np.vstack(rows), np.concatenate(rhs), m)
 
-    def _objective(self, jac: np.ndarray, offset: np.ndarray):
-        """The QP's P and q: ‖y‖² linearised, w·N·p², and the tails' slack at PENALTY."""
+    def _objective(self):
+        """The QP's P and q without the energies (``solve`` adds them): w·N·p² and the tails'
+        slack at PENALTY."""
         m = self.m
         quad = np.zeros((m + 2, m + 2))
-        quad[:m, :m] = 2 * jac.T @ jac
-        quad[m, m] = 2 * self.spec.peak_weight * jac.shape[0]
+        quad[m, m] = 2 * self.spec.peak_weight * self.turns[1.0].n
         lin = np.zeros(m + 2)
-        lin[:m] = 2 * jac.T @ offset
         lin[m + 1] = PENALTY
         return quad, lin
 
