@@ -75,12 +75,12 @@ def test_its_large_turns_deflect_the_belt_less_than_through_h2_turns(paper, pape
     and 180°, and 180°'s peak ≤ 0.85× h2_turns's (the looser bound at −5 % lowers it); the
     design's turn model is within 0.1°."""
     turns = design_for_turns(paper_linear.modal_set(), 0.01, 0.15, math.pi, 0.02)
-    for deg in (90, 150, 180):
-        ours = deflection_models(paper, large, deg * DEG, weights)
-        theirs = deflection_models(paper, turns, deg * DEG, weights)["nonlinear"]
-        assert np.mean(ours["nonlinear"] ** 2) <= 0.9 * np.mean(theirs**2), deg
-    assert np.max(np.abs(ours["nonlinear"])) <= 0.85 * np.max(np.abs(theirs))
-    assert np.max(np.abs(ours["turn"] - ours["nonlinear"])) <= 0.1 * DEG
+    ours = {d: deflection_models(paper, large, d * DEG, weights) for d in (90, 150, 180)}
+    theirs = {d: deflection_models(paper, turns, d * DEG, weights)["nonlinear"] for d in ours}
+    for d in ours:
+        assert np.mean(ours[d]["nonlinear"] ** 2) <= 0.9 * np.mean(theirs[d] ** 2), d
+    assert np.max(np.abs(ours[180]["nonlinear"])) <= 0.85 * np.max(np.abs(theirs[180]))
+    assert np.max(np.abs(ours[180]["turn"] - ours[180]["nonlinear"])) <= 0.1 * DEG
 
 
 def test_counting_every_large_turn_lowers_their_deflection(paper, paper_linear, weights, large):
